@@ -3,12 +3,17 @@
 // frame 0; lidar Velodyne HDL-64E (64 x 2083 beams). Reference in the same run: synth v1's 2D
 // 640x480 scene (synth::generateScene), the per-frame cost the 3D renderer replaces.
 //
+// MultiCam (640x480 colour + 64x48 PMD, 4x4 sub-rays) and stereo pair (2 x 640x480) sit at the rig
+// camera's pose; their reference in the same run is BM_Camera640x480.
+//
 //   build/bin/sim_bench --benchmark_min_time=2
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core/utility.hpp>
 
 #include "sylva/sim/frames.hpp"
+#include "sylva/sim/multicam.hpp"
+#include "sylva/sim/stereo.hpp"
 #include "sylva/synth/scene.hpp"
 
 namespace {
@@ -20,10 +25,12 @@ struct Fixture {
   sim::Scene scene;
   sim::CameraModel camera;
   sim::LidarModel lidar;
+  sim::MultiCamModel multicam = sim::MultiCamModel::standard();
+  sim::StereoModel stereo = sim::StereoModel::standard();
   Fixture() : scene(sim::buildScene(sim::presetDescription("forest-trail"), 1)) {
     const sim::RigPoses rp = sim::rigPoses(scene, params, 0);
     camera = sim::rigCamera(params);
-    camera.pose = rp.camera;
+    camera.pose = multicam.colour.pose = stereo.left.pose = rp.camera;
     lidar = sim::LidarModel::velodyneHdl64e();
     lidar.pose = rp.lidar;
   }
@@ -74,6 +81,22 @@ void BM_CameraPlusLidar(benchmark::State& state) {
   }
 }
 
+void BM_MultiCamFrame(benchmark::State& state) {
+  const Fixture& f = fixture();
+  Threads t(static_cast<int>(state.range(0)));
+  std::uint64_t frame = 0;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(sim::renderMultiCam(f.scene, f.multicam, sim::MultiCamParams{}, synth::bakedBandTable(), 1, frame++));
+}
+
+void BM_StereoPair(benchmark::State& state) {
+  const Fixture& f = fixture();
+  Threads t(static_cast<int>(state.range(0)));
+  std::uint64_t frame = 0;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(sim::renderStereo(f.scene, f.stereo, sim::CameraParams{}, synth::bakedBandTable(), 1, frame++));
+}
+
 void BM_ReferenceSynthV1Scene640x480(benchmark::State& state) {
   Threads t(static_cast<int>(state.range(0)));
   synth::SceneParams p;
@@ -88,6 +111,8 @@ BENCHMARK(BM_SceneBuildForestTrail)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Camera640x480)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_LidarHdl64e)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_CameraPlusLidar)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MultiCamFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StereoPair)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ReferenceSynthV1Scene640x480)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

@@ -61,7 +61,8 @@ CameraFrame renderCamera(const Scene& scene, const CameraModel& camera, const Ca
   const synth::LightingSetup light = synth::lightingSetup(params.lighting);
   const synth::SensorModel sensor = synth::SensorModel::make(params.bitDepth, light.exposure, light.gain,
                                                              params.activeNir ? params.nirExposureWithLed : 1.0);
-  const Shader shader(scene, table, light, seed);
+  Shader shader(scene, table, light, seed);
+  shader.setWorldTexture(params.worldTexture);
   const cv::Size size(camera.width, camera.height);
   std::array<cv::Mat, kBandCount> planes;
   for (cv::Mat& p : planes) p.create(size, CV_32F);

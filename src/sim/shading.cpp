@@ -66,10 +66,15 @@ ShadedSample Shader::shade(const Ray& ray, const Hit& hit) const noexcept {
   if (porous(prim.shape)) {
     texture = 0.65 + 0.7 * unitFromBits(splitmix64(ray.key ^ 0x7E47ull));
   } else if (prim.shape == Shape::Triangle) {
+    const double fine = worldTexture_ ? valueNoise(seed_ ^ 0x6E3ull, p.x, p.y, 0.04f) : unitFromBits(splitmix64(ray.key ^ 0x6E2ull));
     texture = 0.75 + 0.3 * valueNoise(seed_ ^ 0x6E0ull, p.x, p.y, 0.25f) + 0.2 * valueNoise(seed_ ^ 0x6E1ull, p.x, p.y, 2.0f) +
-              0.12 * (unitFromBits(splitmix64(ray.key ^ 0x6E2ull)) - 0.5);
+              (worldTexture_ ? 0.3 : 0.12) * (fine - 0.5);
   } else {
     texture = 0.94 + 0.12 * valueNoise(seed_ ^ surf.instance, p.x + p.z, p.y - p.z, 0.4f);
+    // Fine texture on two skewed planes so that faces of any orientation get a 2D pattern.
+    if (worldTexture_)
+      texture += 0.35 * (0.5 * valueNoise(seed_ ^ 0x6E4ull ^ surf.instance, p.x + p.z, p.y - p.z, 0.05f) +
+                         0.5 * valueNoise(seed_ ^ 0x6E5ull ^ surf.instance, p.y + p.z, p.x - p.z, 0.05f) - 0.5);
   }
   s.albedo = surf.tint * texture;
   s.ledNir = table_.value[m][2][static_cast<int>(Band::Nir)];

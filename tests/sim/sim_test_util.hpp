@@ -1,7 +1,11 @@
 // Hand-built scenes for the simulator tests: known geometry, so expected values are analytic.
 #pragma once
 
+#include <opencv2/core.hpp>
+#include <opencv2/core/utility.hpp>
+
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "sylva/sim/camera.hpp"
@@ -54,6 +58,24 @@ inline Pose forwardCamera(Vec3 position) {
   p.R.m[2][0] = 0; p.R.m[2][1] = -1; p.R.m[2][2] = 0;
   p.t = position;
   return p;
+}
+
+// render() run with `threads` OpenCV threads (restored afterwards).
+template <class Render>
+auto withThreads(int threads, Render render) {
+  const int saved = cv::getNumThreads();
+  cv::setNumThreads(threads);
+  auto result = render();
+  cv::setNumThreads(saved);
+  return result;
+}
+
+// Bit-identical images (NaN and inf compare equal to themselves, unlike cv::norm).
+inline bool sameBits(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type()) return false;
+  for (int y = 0; y < a.rows; ++y)
+    if (std::memcmp(a.ptr(y), b.ptr(y), a.cols * a.elemSize()) != 0) return false;
+  return true;
 }
 
 }  // namespace sylva::sim::test

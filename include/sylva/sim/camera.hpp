@@ -56,6 +56,7 @@ struct CameraParams {
   double ledReferenceDistanceM = 4.0; // as synth::SceneParams
   double nirExposureWithLed = 0.5;    // as synth::SceneParams
   double maxDepthM = 500.0;           // rays beyond hit the sky
+  bool worldTexture = false;          // view-independent fine texture (Shader::setWorldTexture; stereo)
   void validate() const;              // throws sylva::Error("camera.<field>", ...)
 };
 

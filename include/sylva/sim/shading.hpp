@@ -35,6 +35,11 @@ struct ShadedSample {
 class Shader {
  public:
   Shader(const Scene& scene, const synth::BandTable& table, const synth::LightingSetup& light, std::uint64_t seed);
+  // worldTexture: replace the per-ray (view-dependent) texture jitter of solid surfaces by a fine
+  // world-space value-noise texture (4-5 cm lattice), identical from every viewpoint, so that two
+  // views of a surface can be matched (stereo block matching). Off by default: camera output is
+  // unchanged. Foliage keeps its per-ray texture (its leaf hits are per-ray draws anyway).
+  void setWorldTexture(bool on) noexcept { worldTexture_ = on; }
   ShadedSample shade(const Ray& ray, const Hit& hit) const noexcept;
   ShadedSample sky(Vec3 dir) const noexcept;
 
@@ -46,6 +51,7 @@ class Shader {
   std::uint64_t seed_;
   Vec3 toSun_;
   double shadowThreshold_ = 2.0;  // field > threshold = in the large shadow (never when 2)
+  bool worldTexture_ = false;
 };
 
 }  // namespace sylva::sim
