@@ -6,9 +6,11 @@
 // PMD distance (64x48, 5x nearest-neighbour upscale, turbo colour map over 0..7.5 m, wrapped as
 // the sensor reports it; black = invalid) | PMD amplitude (5x nearest, square-root scaled to its
 // 99th percentile) | true radial distance (same colour map, unwrapped, clipped at 7.5 m; grey =
-// beyond the ambiguity range, white = sky). And sim_stereo_campus.png / sim_stereo_forest-trail.png:
+// beyond the ambiguity range, white = sky). And sim_stereo_campus.png:
 // left | right (gamma, 320x240) on top, GT disparity | OpenCV StereoSGBM disparity below (turbo,
-// 0..48 px, black = none). The rig camera pose of sim/frames.hpp at frame 0 for all sensors.
+// 0..48 px, black = none). The rig camera pose of sim/frames.hpp at frame 0 for all sensors; in
+// addition sim_multicam_{forest-trail,campus}_lookdown.png with the look-down pitch of ch. 5 eq. 5.1
+// (camera height 1.2 m, top of the view on the ground at 7.5 m).
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -75,14 +77,20 @@ auto timed(Render render, double* seconds) {
 struct Shot {
   sim::Scene scene;
   sim::Pose pose;
-  Shot(const std::string& preset, std::uint64_t seed) : scene(sim::buildScene(sim::presetDescription(preset), seed)) {
-    pose = sim::rigPoses(scene, sim::SimulationParams{}, 0).camera;
+  Shot(const std::string& preset, std::uint64_t seed, double pitchDeg = sim::RigGeometry{}.cameraPitchDeg)
+      : scene(sim::buildScene(sim::presetDescription(preset), seed)) {
+    sim::SimulationParams p;
+    p.rig.cameraPitchDeg = pitchDeg;
+    pose = sim::rigPoses(scene, p, 0).camera;
   }
 };
 
-cv::Mat multicamPanel(const std::string& preset, std::uint64_t seed, double* seconds) {
-  const Shot shot(preset, seed);
+cv::Mat multicamPanel(const std::string& preset, std::uint64_t seed, double* seconds, bool lookDown = false) {
   sim::MultiCamModel m = sim::MultiCamModel::standard();
+  // Ch. 5 set-up: pitch of eq. 5.1 so the top of the view meets the ground at 7.5 m.
+  const double vfov = 2 * std::atan(0.5 * m.colour.height / m.colour.fy) * 180 / M_PI;
+  const Shot shot(preset, seed,
+                  lookDown ? sim::lookDownPitchDeg(sim::RigGeometry{}.cameraHeightM, 7.5, vfov) : sim::RigGeometry{}.cameraPitchDeg);
   m.colour.pose = shot.pose;
   const sim::MultiCamFrame f = timed(
       [&] { return sim::renderMultiCam(shot.scene, m, sim::MultiCamParams{}, synth::bakedBandTable(), seed, 0); }, seconds);
@@ -150,11 +158,14 @@ int main(int argc, char** argv) {
       io::writeImageAtomic(dir / ("sim_multicam_" + preset + ".png"), multicamPanel(preset, seed, &s));
       std::printf("multicam %s: %.3f s\n", preset.c_str(), s);
     }
-    for (const char* preset : {"campus", "forest-trail"}) {
+    for (const char* preset : {"forest-trail", "campus"}) {
       double s = 0;
-      io::writeImageAtomic(dir / (std::string("sim_stereo_") + preset + ".png"), stereoPanel(preset, seed, &s));
-      std::printf("stereo %s: %.3f s\n", preset, s);
+      io::writeImageAtomic(dir / (std::string("sim_multicam_") + preset + "_lookdown.png"), multicamPanel(preset, seed, &s, true));
+      std::printf("multicam look-down %s: %.3f s\n", preset, s);
     }
+    double s = 0;
+    io::writeImageAtomic(dir / "sim_stereo_campus.png", stereoPanel("campus", seed, &s));
+    std::printf("stereo campus: %.3f s\n", s);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sylva: error: %s\n", e.what());
     return 1;

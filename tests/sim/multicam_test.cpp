@@ -136,6 +136,7 @@ TEST(SimMultiCam, SunlightNoiseIsStrongerOnLowNirMaterials) {
     return std::sqrt(s2 / n - (s / n) * (s / n));
   };
   MultiCamParams sun;
+  sun.pmd.ledElectronsPerMs = 2000;  // a weak source (or a far target): ambient shot noise dominates
   const MultiCamFrame fs = renderMultiCam(scene, m, sun, synth::bakedBandTable(), 21);
   ASSERT_EQ(fs.classIds.at<std::uint8_t>(10, 5), static_cast<int>(SimClass::Building));
   const double leavesSun = spread(fs, 0, 30), asphaltSun = spread(fs, 34, 64);

@@ -74,7 +74,7 @@ struct MultiCamModel {
 struct PmdParams {
   double modulationHz = 20e6;          // §2.4: 20 MHz -> 7.49 m unambiguous range
   double integrationMs = 10.0;         // ch. 5 / Fig. 5.2: 10 ms exposure
-  double ledElectronsPerMs = 2000.0;   // per sample, white Lambertian at 1 m, normal incidence
+  double ledElectronsPerMs = 10000.0;  // per sample, white Lambertian at 1 m, normal incidence
   double ambientElectronsPerMs = 4000.0;  // per sample, white reflector under the direct sun
   double demodulationContrast = 0.5;   // c_d: modulated fraction of the active signal
   double fullWellElectrons = 100000.0; // per sample; clipped above (saturation)
