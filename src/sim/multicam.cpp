@@ -1,6 +1,7 @@
 #include "sylva/sim/multicam.hpp"
 
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -202,7 +203,19 @@ MultiCamFrame renderMultiCam(const Scene& scene, const MultiCamModel& model, con
   return out;
 }
 
-void writeMultiCamFrame(const std::filesystem::path& dir, int frameIndex, const MultiCamFrame& frame) {
+cv::Mat pmdToColourGrid(const cv::Mat& pmdImage, const MultiCamModel& model) {
+  model.validate();
+  if (pmdImage.cols != model.pmdWidth() || pmdImage.rows != model.pmdHeight())
+    throw Error("multicam.pmdImage", "size does not match the PMD grid of the model");
+  cv::Mat out = cv::Mat::zeros(model.colour.height, model.colour.width, pmdImage.type());
+  cv::Mat up;
+  cv::resize(pmdImage, up, cv::Size(pmdImage.cols * model.block, pmdImage.rows * model.block), 0, 0, cv::INTER_NEAREST);
+  up.copyTo(out(cv::Rect(model.registrationOffsetPx.x, model.registrationOffsetPx.y, up.cols, up.rows)));
+  return out;
+}
+
+void writeMultiCamFrame(const std::filesystem::path& dir, int frameIndex, const MultiCamFrame& frame,
+                        const MultiCamModel& model) {
   const std::string p = "multicam_" + detail::frameTag(frameIndex);
   detail::writeColourFiles(dir, p + "_rgb.png", p, frame.colour);
   for (int k = 0; k < 4; ++k)
@@ -215,9 +228,10 @@ void writeMultiCamFrame(const std::filesystem::path& dir, int frameIndex, const 
   io::writeImageAtomic(dir / (p + "_pmd_valid.png"), frame.valid);
   io::writeImageAtomic(dir / (p + "_pmd_range_truth.tiff"), frame.rangeTruth);
   io::writeImageAtomic(dir / (p + "_pmd_class.png"), frame.classIds);
+  io::writeImageAtomic(dir / (p + "_nir.png"), pmdToColourGrid(amp16, model));
 }
 
-void writeMultiCamCalib(const std::filesystem::path& path, const MultiCamModel& model, const PmdParams& pmd) {
+void writeMultiCamCalib(const std::filesystem::path& dir, const MultiCamModel& model, const PmdParams& pmd) {
   using detail::yamlNumber;
   const CameraModel p = model.pmdCamera();
   std::string s =
@@ -234,7 +248,7 @@ void writeMultiCamCalib(const std::filesystem::path& path, const MultiCamModel& 
        yamlNumber(calibration::pmdAmbiguityRangeM(pmd.modulationHz)) + "\nintegration_ms: " +
        yamlNumber(pmd.integrationMs) + "\nsample_convention: \"A_k = b + a sin(phi + (k-1) pi/2)\"\n"
        "distance: radial\n";
-  io::writeFileAtomic(path, s);
+  io::writeFileAtomic(dir / "multicam_calib.yaml", s);
 }
 
 }  // namespace sylva::sim

@@ -202,6 +202,19 @@ TEST(SimMultiCam, RegistrationMapsTenByTenBlocksThroughOneOpticalCentre) {
       const bool wallHit = std::isfinite(f.rangeTruth.at<float>(j, i));
       EXPECT_EQ(wallHit, pmdClass == static_cast<int>(SimClass::Building)) << i << "," << j;
     }
+  // PMD values resampled onto the colour grid land on exactly the block of their pixel.
+  cv::Mat ids(m.pmdHeight(), m.pmdWidth(), CV_32S);
+  for (int j = 0; j < ids.rows; ++j)
+    for (int i = 0; i < ids.cols; ++i) ids.at<std::int32_t>(j, i) = 1 + j * 1000 + i;
+  const cv::Mat grid = pmdToColourGrid(ids, m);
+  ASSERT_EQ(grid.size(), cv::Size(640, 480));
+  for (int v = 0; v < 480; ++v)
+    for (int u = 0; u < 640; ++u) {
+      const cv::Point q = m.colourToPmd(u, v);
+      const bool inside = q.x >= 0 && q.y >= 0 && q.x < ids.cols && q.y < ids.rows && u >= 3 && v >= 7;
+      ASSERT_EQ(grid.at<std::int32_t>(v, u), inside ? 1 + q.y * 1000 + q.x : 0) << u << "," << v;
+    }
+  EXPECT_THROW(pmdToColourGrid(cv::Mat(5, 5, CV_32F), m), Error);
   m.registrationOffsetPx = {10, 0};
   EXPECT_THROW(m.validate(), Error);
 }
@@ -234,9 +247,9 @@ TEST(SimMultiCam, WritesNamedFilesAndRejectsBadParameters) {
   const MultiCamFrame f = renderMultiCam(scene, m, MultiCamParams{}, synth::bakedBandTable(), 1);
   const auto dir = std::filesystem::temp_directory_path() / ("sylva_multicam_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
-  writeMultiCamFrame(dir, 3, f);
-  writeMultiCamCalib(dir / "multicam_calib.yaml", m, PmdParams{});
-  for (const char* what : {"rgb.png", "labels.png", "class.png", "instance.png", "depth.tiff", "pmd_a1.tiff", "pmd_a2.tiff",
+  writeMultiCamFrame(dir, 3, f, m);
+  writeMultiCamCalib(dir, m, PmdParams{});
+  for (const char* what : {"rgb.png", "nir.png", "labels.png", "class.png", "instance.png", "depth.tiff", "pmd_a1.tiff", "pmd_a2.tiff",
                            "pmd_a3.tiff", "pmd_a4.tiff", "pmd_depth.tiff", "pmd_amplitude.png", "pmd_intensity.tiff",
                            "pmd_valid.png", "pmd_range_truth.tiff", "pmd_class.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / (std::string("multicam_0003_") + what))) << what;

@@ -124,9 +124,17 @@ double lookDownPitchDeg(double heightM, double farSlantM, double vfovDeg);
 //   multicam_NNNN_pmd_valid.png      255 valid, 0 saturated / weak
 //   multicam_NNNN_pmd_range_truth.tiff float32 exact radial distance, m, +inf none
 //   multicam_NNNN_pmd_class.png      8-bit SimClass (majority of the 10x10 block)
-void writeMultiCamFrame(const std::filesystem::path& dir, int frameIndex, const MultiCamFrame& frame);
-// multicam_calib.yaml: colour K, PMD K, block, registration offset, modulation frequency and
+//   multicam_NNNN_nir.png            16-bit PMD amplitude (electrons) on the colour grid: every colour
+//                                    pixel gets the amplitude of the PMD pixel covering it (0 outside),
+//                                    the registered NIR band of §2.4 / ch. 5 for rgb+nir pipelines
+void writeMultiCamFrame(const std::filesystem::path& dir, int frameIndex, const MultiCamFrame& frame,
+                        const MultiCamModel& model);
+// dir/multicam_calib.yaml: colour K, PMD K, block, registration offset, modulation frequency and
 // ambiguity range, integration time (once per run).
-void writeMultiCamCalib(const std::filesystem::path& path, const MultiCamModel& model, const PmdParams& pmd);
+void writeMultiCamCalib(const std::filesystem::path& dir, const MultiCamModel& model, const PmdParams& pmd);
+
+// PMD image (any type) resampled onto the colour grid through the registration (nearest: each
+// colour pixel takes the PMD pixel covering it; colour pixels outside the PMD grid get 0).
+cv::Mat pmdToColourGrid(const cv::Mat& pmdImage, const MultiCamModel& model);
 
 }  // namespace sylva::sim
