@@ -35,7 +35,7 @@ StereoFrame renderStereo(const Scene& scene, const StereoModel& model, const Cam
   CameraParams p = params;
   p.worldTexture = true;
   StereoFrame out;
-  out.left = renderCamera(scene, model.left, p, table, seed, frame);
+  out.left = renderCamera(scene, model.left, p, table, seed, frame ^ kStereoLeftStream);
   out.right = renderCamera(scene, model.right(), p, table, seed, frame ^ kStereoRightStream);
   const cv::Size size = out.left.depth.size();
   out.disparity.create(size, CV_32F);

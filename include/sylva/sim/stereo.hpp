@@ -9,8 +9,9 @@
 //   d = fx * B / Z (pixels). No lens distortion, no rectification resampling needed.
 // - Images: both views are rendered by renderCamera with CameraParams::worldTexture forced on
 //   (view-independent fine texture on the ground and solid objects, so block matching has
-//   texture), the same shading seed, and independent sensor noise (right view on frame stream
-//   kStereoRightStream ^ frame). Foliage is a turbid medium whose leaf hits are drawn per ray, so
+//   texture), the same shading seed, and independent sensor noise (left / right view on frame
+//   streams kStereoLeftStream ^ frame / kStereoRightStream ^ frame, also independent of the rig
+//   camera's noise). Foliage is a turbid medium whose leaf hits are drawn per ray, so
 //   foliage is not photo-consistent between the views (known limit, docs/simulator.md).
 // - Ground truth (left-referenced): disparity = fx * B / Z (CV_32F pixels, 0 for sky / Z = inf),
 //   depth = Z (left CameraFrame::depth), classIds / instanceIds of the left view, and occluded
@@ -31,6 +32,7 @@
 
 namespace sylva::sim {
 
+inline constexpr std::uint64_t kStereoLeftStream = 0x534Cull << 48;   // frame-key offset of the left view
 inline constexpr std::uint64_t kStereoRightStream = 0x5352ull << 48;  // frame-key offset of the right view
 
 struct StereoModel {
