@@ -722,6 +722,54 @@ cv::Mat textureGray(const MultispectralImage& image, Band band) {
 }
 
 // ---- regions -----------------------------------------------------------------------------------
+int textureLevels(cv::Size size) {
+  if (size.width <= 0 || size.height <= 0) throw Error("regions", "image size must be positive");
+  return std::max(0, static_cast<int>(std::lround(std::log2(size.width / 640.0))));
+}
+
+Segmentation reduceRegions(const Segmentation& regions, int levels) {
+  if (levels < 0 || levels > 8)
+    throw Error("regions.levels", "must be in 0..8, got " + std::to_string(levels));
+  if (regions.labels.type() != CV_32SC1 || regions.labels.empty())
+    throw Error("regions", "labels must be a non-empty CV_32SC1 image");
+  Segmentation out;
+  out.count = regions.count;
+  out.mean = regions.mean;
+  if (levels == 0) {
+    out.labels = regions.labels.clone();
+    out.size = regions.size;
+    out.bbox = regions.bbox;
+    return out;
+  }
+  cv::Size reduced = regions.labels.size();
+  for (int l = 0; l < levels; ++l) reduced = cv::Size((reduced.width + 1) / 2, (reduced.height + 1) / 2);
+  out.labels.create(reduced, CV_32SC1);
+  const auto count = static_cast<std::size_t>(std::max(regions.count, 0));
+  out.size.assign(count, 0);
+  std::vector<int> x0(count, reduced.width), y0(count, reduced.height), x1(count, -1), y1(count, -1);
+  for (int y = 0; y < reduced.height; ++y) {
+    const int* src = regions.labels.ptr<int>(std::min(y << levels, regions.labels.rows - 1));
+    int* dst = out.labels.ptr<int>(y);
+    for (int x = 0; x < reduced.width; ++x) {
+      const int id = src[std::min(x << levels, regions.labels.cols - 1)];
+      dst[x] = id;
+      if (id < 0) continue;
+      if (static_cast<std::size_t>(id) >= count)
+        throw Error("regions", "label " + std::to_string(id) + " outside [-1, count)");
+      const auto r = static_cast<std::size_t>(id);
+      ++out.size[r];
+      x0[r] = std::min(x0[r], x);
+      x1[r] = std::max(x1[r], x);
+      y0[r] = std::min(y0[r], y);
+      y1[r] = std::max(y1[r], y);
+    }
+  }
+  out.bbox.assign(count, cv::Rect());
+  for (std::size_t r = 0; r < count; ++r)
+    if (out.size[r] > 0) out.bbox[r] = cv::Rect(x0[r], y0[r], x1[r] - x0[r] + 1, y1[r] - y0[r] + 1);
+  return out;
+}
+
 Segmentation blockSegmentation(cv::Size size, int cell) {
   if (size.width <= 0 || size.height <= 0) throw Error("regions", "image size must be positive");
   if (cell < 1) throw Error("regions.cell", "must be >= 1, got " + std::to_string(cell));

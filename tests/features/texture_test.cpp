@@ -407,6 +407,34 @@ TEST(BlockSegmentation, CoversTheImageInRasterOrder) {
   EXPECT_THROW(blockSegmentation(cv::Size(10, 10), 0), sylva::Error);
 }
 
+TEST(ReduceRegions, SamplesEvenPixelsAndKeepsIds) {
+  const auto full = blockSegmentation(cv::Size(37, 21), 4);  // 10 x 6 blocks
+  const auto half = reduceRegions(full, 1);
+  ASSERT_EQ(half.labels.size(), cv::Size(19, 11));  // cv::pyrDown's size
+  EXPECT_EQ(half.count, full.count);
+  for (int y = 0; y < half.labels.rows; ++y)
+    for (int x = 0; x < half.labels.cols; ++x)
+      ASSERT_EQ(half.labels.at<int>(y, x), full.labels.at<int>(2 * y, 2 * x)) << x << "," << y;
+  EXPECT_EQ(half.size[0], 4);               // a 4x4 block owns 2x2 sampled pixels
+  EXPECT_EQ(half.size[9], 1 * 2);           // last column block: x 36 only, rows 0 and 2
+  EXPECT_EQ(half.bbox[11], cv::Rect(2, 2, 2, 2));
+  const auto quarter = reduceRegions(full, 2);
+  EXPECT_EQ(quarter.labels.size(), cv::Size(10, 6));
+  int nonEmpty = 0;
+  for (int s : quarter.size) nonEmpty += s > 0;
+  EXPECT_EQ(nonEmpty, full.count);  // one sampled pixel per 4x4 block
+  cv::Mat grey(21, 37, CV_32F, cv::Scalar(0.5)), down;
+  cv::pyrDown(grey, down);
+  EXPECT_EQ(down.size(), half.labels.size());
+  EXPECT_EQ(cv::countNonZero(reduceRegions(full, 0).labels != full.labels), 0);
+  EXPECT_THROW(reduceRegions(full, -1), sylva::Error);
+  EXPECT_THROW(reduceRegions(full, 9), sylva::Error);
+  EXPECT_EQ(textureLevels(cv::Size(640, 480)), 0);
+  EXPECT_EQ(textureLevels(cv::Size(1296, 966)), 1);  // CWFID
+  EXPECT_EQ(textureLevels(cv::Size(2592, 1944)), 2);
+  EXPECT_EQ(textureLevels(cv::Size(320, 240)), 0);
+}
+
 // Real data: CWFID (false colour; channel 1 = NIR, channel 2 = red; mask 0 = vegetation).
 // Regions: 16x16 blocks labelled by the mask majority (>= 90 % one class; mixed blocks skipped).
 TEST(TextureRealData, CwfidVegetationBlocksAreMoreUnstructuredInNir) {

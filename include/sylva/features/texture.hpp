@@ -214,4 +214,21 @@ Segmentation blockSegmentation(cv::Size size, int cell);
 // [-1, count).
 void checkRegions(const Segmentation& regions, cv::Size size);
 
+// ---- analysis scale (recommended usage for frames larger than ~640 px) --------------------------
+// The bank's passband (periods 2.5..12.5 px, envelope σ = λ/√2 = 3.3 px) and T0 were chosen for
+// 640x480-class frames (the dissertation's MultiCam frames; our speed budgets). For larger frames
+// reduce the grey with cv::pyrDown textureLevels(size) times and run the estimator on
+// reduceRegions(superpixels, levels): region ids are kept, so confidence[r] is T_R of the
+// full-size superpixel r (eq. 6.16 needs nothing else). docs/methods.md "Results on data" shows
+// why: on CWFID (1296x966) vegetation superpixels beat soil ones in every image at one level, not
+// at full size.
+// textureLevels = max(0, round(log2(width / 640))): 0 for 640 px, 1 for CWFID's 1296 px.
+int textureLevels(cv::Size size);
+// Labels for a grid reduced `levels` times by cv::pyrDown (size ((w+1)/2, (h+1)/2) per level):
+// reduced pixel (x, y) takes the label of full-size pixel (x·2^L, y·2^L), clamped to the last
+// row/column. count and ids are kept; size and bbox are recomputed on the reduced grid (a region
+// that owns no sampled pixel gets size 0, hence T_R 0 — skip such regions); mean is copied.
+// levels = 0 returns a copy. Throws sylva::Error("regions.levels", ...) for levels outside 0..8.
+Segmentation reduceRegions(const Segmentation& regions, int levels);
+
 }  // namespace sylva::features
