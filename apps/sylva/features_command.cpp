@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <optional>
@@ -23,6 +24,7 @@
 #include "sylva/features/texture.hpp"
 #include "sylva/io/atomic_write.hpp"
 #include "sylva/io/band_layout.hpp"
+#include "sylva/segmentation/graph_segmentation.hpp"
 #include "sylva/version.hpp"
 
 namespace sylva::cli {
@@ -40,7 +42,9 @@ struct FeatureOptions {
   std::string method = "ch6";
   double t0 = features::UnstructuredTextureParams{}.t0;
   double omega0 = features::GaborBankParams{}.omega0;
+  std::string regions = "superpixels";  // or "blocks"
   int cell = 16;
+  int levels = -1;  // analysis scale: -1 = features::textureLevels(image size)
   bool literalKernel = false;
 };
 
@@ -227,14 +231,32 @@ void runTexture(const FeatureOptions& o) {
     if (!img.has(*b)) throw Error("--band", "the image has no " + std::string(bandName(*b)) + " band");
     gray = features::textureGray(img, *b);
   }
-  const Segmentation regions = features::blockSegmentation(img.size(), o.cell);
+  if (o.levels < -1 || o.levels > 4) throw Error("--levels", "must be -1 (auto) or 0..4");
+  // Regions R_s of eq. 6.15: FH superpixels of the full-size image (the text's choice), or blocks.
+  // The texture itself is analysed `levels` pyramid levels down (texture.hpp: the bank and T0 are
+  // set for 640x480-class frames); regions keep their ids, so T_R is per full-size region.
+  Segmentation fullRegions;
+  if (o.regions == "superpixels") {
+    fullRegions = segmentation::segmentImage(img, img.bands(), segmentation::ImageParams{});
+  } else if (o.regions == "blocks") {
+    fullRegions = features::blockSegmentation(img.size(), o.cell);
+  } else {
+    throw Error("--regions", "unknown regions '" + o.regions + "' (known: superpixels, blocks)");
+  }
+  const int levels = o.levels >= 0 ? o.levels : features::textureLevels(img.size());
+  for (int l = 0; l < levels; ++l) cv::pyrDown(gray, gray);
+  const Segmentation regions = features::reduceRegions(fullRegions, levels);
   nlohmann::json report = reportHead(o, "texture", img);
   report["gabor"] = {{"kernel_size", bank.kernelSize}, {"lambda", bank.lambda},
                      {"psi_degrees", bank.psiDegrees}, {"omega0", bank.omega0},
                      {"scales", bank.scales}, {"orientations", bank.orientations},
                      {"zero_mean", bank.zeroMean}};
   report["grey"] = o.band.empty() ? "mean of visible bands" : o.band;
-  report["regions"] = {{"kind", "blocks"}, {"cell", o.cell}, {"count", regions.count}};
+  report["regions"] = o.regions == "blocks"
+                          ? nlohmann::json{{"kind", "blocks"}, {"cell", o.cell}, {"count", regions.count}}
+                          : nlohmann::json{{"kind", "fh_superpixels"}, {"params", "segmentation::ImageParams defaults"},
+                                           {"count", regions.count}};
+  report["analysis_levels"] = levels;
   std::vector<std::pair<std::string, cv::Mat>> files;
   const auto start = std::chrono::steady_clock::now();
   if (o.method == "ch6") {
@@ -244,12 +266,20 @@ void runTexture(const FeatureOptions& o) {
     const auto t = features::UnstructuredTextureEstimator(p).compute(gray, regions);
     report["milliseconds"] = msSince(start);
     const double iHi = percentile(t.gabor.intensity, 0.99);
+    // T_R painted on the full-size regions, so confidence.png lines up with the input image.
+    cv::Mat confidenceFull(fullRegions.labels.size(), CV_32FC1);
+    for (int y = 0; y < confidenceFull.rows; ++y) {
+      const int* l = fullRegions.labels.ptr<int>(y);
+      float* c = confidenceFull.ptr<float>(y);
+      for (int x = 0; x < confidenceFull.cols; ++x)
+        c[x] = l[x] < 0 ? std::numeric_limits<float>::quiet_NaN() : t.confidence[static_cast<std::size_t>(l[x])];
+    }
     files = {{"intensity.png", colourMap(t.gabor.intensity, 0.0, iHi)},
              {"orientation.png", orientationView(t.gabor.dominant, t.gabor.intensity, bank.orientations, iHi)},
              {"turbulence.png", colourMap(t.turbulence, 0.0, 2.0 * p.t0)},
-             {"confidence.png", colourMap(t.confidenceMap, 0.0, 1.0)},
+             {"confidence.png", colourMap(confidenceFull, 0.0, 1.0)},
              {"turbulence.tiff", t.turbulence},
-             {"confidence.tiff", t.confidenceMap}};
+             {"confidence.tiff", confidenceFull}};
     std::size_t high = 0;
     double sum = 0;
     for (float c : t.confidence) {
@@ -323,13 +353,20 @@ void registerFeaturesCommand(CLI::App& app, Context& /*ctx*/) {
       ->capture_default_str();
   texture->add_option("--omega0", opts->omega0, "Base frequency ω0, cycles/pixel (scales 2kω0)")
       ->capture_default_str();
-  texture->add_option("--cell", opts->cell, "Regions: square blocks of this size in pixels")
+  texture->add_option("--regions", opts->regions,
+                      "Regions R_s of T_R: superpixels (FH, default parameters, all bands) or blocks")
+      ->capture_default_str();
+  texture->add_option("--cell", opts->cell, "Block size in pixels for --regions blocks")
+      ->capture_default_str();
+  texture->add_option("--levels", opts->levels,
+                      "Pyramid levels the texture is analysed at; -1 = auto (1 per doubling over 640 px)")
       ->capture_default_str();
   texture->add_flag("--literal-kernel", opts->literalKernel,
                     "Use eq. 6.5 exactly (not DC-free); see docs/methods.md");
   texture->footer(
       "Writes OUT/intensity.png, orientation.png, turbulence.png, confidence.png (ch6) or\n"
-      "unstructured.png, utexf.png (ch5), float TIFFs of the maps and report.json.\n\n"
+      "unstructured.png, utexf.png (ch5), float TIFFs of the maps and report.json. Maps are at the\n"
+      "analysis scale (full size for 640-px frames, half size for 1296-px CWFID frames).\n\n"
       "Examples:\n"
       "  sylva features texture --input ../shared/data/cwfid/images/002_image.png --layout cwfid "
       "--band nir --out tex\n"

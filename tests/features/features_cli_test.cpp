@@ -67,10 +67,41 @@ TEST_F(FeaturesCli, TextureOnCwfidWritesMapsAndReport) {
   std::ifstream in(out / "report.json");
   const auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["command"], "features texture");
-  EXPECT_GT(j["regions"]["count"].get<int>(), 1000);
+  EXPECT_EQ(j["regions"]["kind"], "fh_superpixels");
+  EXPECT_GT(j["regions"]["count"].get<int>(), 50);
+  EXPECT_EQ(j["analysis_levels"].get<int>(), 1);  // 1296 px wide: analysed at half size
   const double mean = j["texture"]["mean_confidence"].get<double>();
   EXPECT_GE(mean, 0.0);
   EXPECT_LE(mean, 1.0);
+}
+
+TEST_F(FeaturesCli, TextureBlocksAtFullSizeOnRequest) {
+  SYLVA_REQUIRE_DATA("cwfid");
+  const fs::path img = sylva::test::dataPath("cwfid") / "images" / "002_image.png";
+  const fs::path out = dir_ / "blocks";
+  const CliRun r = runCli("features texture --input " + img.string() +
+                           " --layout cwfid --band nir --regions blocks --cell 16 --levels 0 --out " + out.string(),
+                          dir_);
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(out / "report.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["regions"]["kind"], "blocks");
+  EXPECT_EQ(j["regions"]["count"].get<int>(), 81 * 61);  // ceil(1296/16) x ceil(966/16)
+  EXPECT_EQ(j["analysis_levels"].get<int>(), 0);
+  EXPECT_EQ(cv::imread((out / "turbulence.png").string()).cols, 1296);
+}
+
+TEST_F(FeaturesCli, TextureRejectsUnknownRegionsAndBadLevels) {
+  cv::Mat bgr(40, 40, CV_8UC3, cv::Scalar(10, 20, 30));
+  const fs::path img = dir_ / "small.png";
+  cv::imwrite(img.string(), bgr);
+  for (const char* bad : {"--regions hexagons", "--levels 9"}) {
+    const fs::path out = dir_ / "bad";
+    const CliRun r = runCli("features texture --input " + img.string() + " " + bad + " --out " + out.string(), dir_);
+    EXPECT_NE(r.code, 0) << bad;
+    EXPECT_NE(r.err.find(std::string(bad).substr(0, std::string(bad).find(' '))), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out / "report.json")) << bad;
+  }
 }
 
 TEST_F(FeaturesCli, Chapter5MethodWritesUtexf) {
