@@ -19,6 +19,10 @@ std::uint64_t rayKey(std::uint64_t seed, std::uint64_t sensorTag, std::uint64_t 
   return splitmix64(stream + index * 0xD1B54A32D192ED03ull);
 }
 
+std::uint64_t cameraRayKey(const CameraParams& params, std::uint64_t seed, std::uint64_t frame, std::uint64_t index) noexcept {
+  return rayKey(seed, 'C', params.leafFrame < 0 ? frame : static_cast<std::uint64_t>(params.leafFrame), index);
+}
+
 CameraModel CameraModel::fromFov(int width, int height, double hfovDeg) {
   CameraModel c;
   c.width = width;
@@ -52,6 +56,7 @@ void CameraParams::validate() const {
   if (!(nirExposureWithLed > 0) || !std::isfinite(nirExposureWithLed))
     throw Error("camera.nirExposureWithLed", "must be a positive number");
   if (!(maxDepthM > 1) || !std::isfinite(maxDepthM)) throw Error("camera.maxDepthM", "must be > 1");
+  if (leafFrame < -1) throw Error("camera.leafFrame", "must be -1 (the rendered frame) or a frame index");
 }
 
 CameraFrame renderCamera(const Scene& scene, const CameraModel& camera, const CameraParams& params,
@@ -87,7 +92,8 @@ CameraFrame renderCamera(const Scene& scene, const CameraModel& camera, const Ca
       for (int x = 0; x < size.width; ++x) {
         const std::uint64_t index = static_cast<std::uint64_t>(y) * static_cast<std::uint64_t>(size.width) + x;
         Ray ray = camera.pixelRay(x + 0.5, y + 0.5);
-        ray.key = rayKey(seed, 'C', frame, index);
+        ray.key = cameraRayKey(params, seed, frame, index);
+        const std::uint64_t noiseKey = params.leafFrame < 0 ? ray.key : rayKey(seed, 'C', frame, index);
         const Hit hit = scene.intersect(ray, 1e-3f, maxDepth);
         ShadedSample s;
         if (hit.hit()) {
@@ -104,7 +110,7 @@ CameraFrame renderCamera(const Scene& scene, const CameraModel& camera, const Ca
           dep[x] = kNoHit;
         }
         for (int b = 0; b < kBandCount; ++b) {
-          const double z = synth::normalFromBits(splitmix64(ray.key + 0x632BE59BD9B4E019ull * (b + 1)));
+          const double z = synth::normalFromBits(splitmix64(noiseKey + 0x632BE59BD9B4E019ull * (b + 1)));
           band[b][x] = static_cast<float>(sensor.toDigitalNumber(s.signal[b], b, z));
         }
         cls[x] = static_cast<std::uint8_t>(s.cls);

@@ -51,12 +51,15 @@ void SimulationParams::validate() const {
   if (frames < 1 || frames > 100000) throw Error("sim.frames", "must be in [1, 100000]");
   if (!(frameStepM >= 0) || !std::isfinite(frameStepM)) throw Error("sim.frameStepM", "must be >= 0");
   if (!std::isfinite(startX)) throw Error("sim.startX", "must be finite");
-  if (!camera && !lidar) throw Error("sim.sensors", "no sensor selected");
+  if (!camera && !lidar && externalSensors <= 0) throw Error("sim.sensors", "no sensor selected");
   if (width < 16 || width > 8192 || height < 16 || height > 8192) throw Error("sim.width", "image size must be in [16, 8192]");
   if (!(hfovDeg > 1 && hfovDeg < 170)) throw Error("sim.hfovDeg", "must be in (1, 170)");
   if (!(rig.cameraHeightM > 0) || !(rig.lidarHeightM > 0)) throw Error("sim.rig", "sensor heights must be positive");
   cameraParams.validate();
   LidarModel::preset(lidarModel).validate();
+  motion.validate();
+  if (motion.wind.enabled && frameStepM != 0)
+    throw Error("sim.frameStepM", "must be 0 while the blower runs: the robot halts to test vegetation (§7.4)");
 }
 
 void parseSensors(const std::string& list, SimulationParams& params) {
@@ -93,6 +96,7 @@ RigPoses rigPoses(const Scene& scene, const SimulationParams& params, int frame)
   Pose camInRobot{Mat3::rotY(static_cast<float>(params.rig.cameraPitchDeg * M_PI / 180.0)) * M,
                   {static_cast<float>(params.rig.cameraForwardM), 0, static_cast<float>(params.rig.cameraHeightM)}};
   Pose lidarInRobot{Mat3{}, {0, 0, static_cast<float>(params.rig.lidarHeightM)}};
+  p.robot = p.robot * vibrationOffset(params.motion.vibration, params.seed, frame);
   p.camera = p.robot * camInRobot;
   p.lidar = p.robot * lidarInRobot;
   return p;
@@ -176,7 +180,7 @@ void writeKittiScan(const std::filesystem::path& binPath, const std::filesystem:
   io::writeFileAtomic(labelPath, lab);
 }
 
-SimulationResult writeFrames(const SimulationParams& params, const std::filesystem::path& outDir) {
+SimulationResult writeFrames(const SimulationParams& params, const std::filesystem::path& outDir, const FrameHook& hook) {
   params.validate();
   const SceneDescription desc = params.sceneFile ? loadSceneDescription(*params.sceneFile) : presetDescription(params.preset);
   const synth::BandTable table =
@@ -185,16 +189,30 @@ SimulationResult writeFrames(const SimulationParams& params, const std::filesyst
   const Scene scene = buildScene(desc, params.seed);
   LidarModel lidar = LidarModel::preset(params.lidarModel);
   CameraModel camera = rigCamera(params);
+  const MotionParams& motion = params.motion;
+  CameraParams cameraParams = params.cameraParams;
+  // Static foliage renders the same leaves in every frame of a motion sequence.
+  if (motion.active() && cameraParams.leafFrame < 0) cameraParams.leafFrame = 0;
+  std::optional<WindAnimator> animator;
+  {
+    SimulationParams still = params;
+    still.motion.vibration.enabled = false;
+    animator.emplace(scene, motion, rigPoses(scene, still, 0).robot, params.seed);
+  }
 
   SimulationResult result;
   std::string poses;
   for (int k = 0; k < params.frames; ++k) {
     const RigPoses rp = rigPoses(scene, params, k);
     const std::string f = frameName(k);
+    const double timeS = motion.timeOfFrame(k);
+    std::optional<Scene> moved;
+    if (motion.wind.enabled) moved.emplace(animator->sceneAt(timeS));
+    const Scene& frameScene = moved ? *moved : scene;
     poses += rowMajor34(rp.camera) + "\n";
     if (params.camera) {
       camera.pose = rp.camera;
-      const CameraFrame cf = renderCamera(scene, camera, params.cameraParams, table, params.seed, static_cast<std::uint64_t>(k));
+      const CameraFrame cf = renderCamera(frameScene, camera, cameraParams, table, params.seed, static_cast<std::uint64_t>(k));
       const int depth = cf.image.sourceMax() > 255.0 ? CV_16U : CV_8U;
       auto plane = [&](Band b) {
         cv::Mat out;
@@ -218,22 +236,46 @@ SimulationResult writeFrames(const SimulationParams& params, const std::filesyst
       io::writeImageAtomic(outDir / (item.id + "_instance.png"), inst16);
       io::writeImageAtomic(outDir / (item.id + "_depth.tiff"), cf.depth);
       io::writeImageAtomic(item.truth, cf.vegetationMask);
+      if (motion.active()) {
+        CameraModel next = camera;
+        next.pose = rigPoses(scene, params, k + 1).camera;
+        const MotionTruth mt = renderMotionTruth(frameScene, *animator, motion, camera, next, cameraParams, params.seed, k);
+        writeFlo(outDir / (item.id + "_flow.flo"), mt.flow);
+        io::writeImageAtomic(outDir / (item.id + "_moved.png"), mt.moved);
+        io::writeImageAtomic(outDir / (item.id + "_displacement.tiff"), mt.windOffset);
+      }
       result.items.push_back(std::move(item));
     }
     if (params.lidar) {
       lidar.pose = rp.lidar;
-      const LidarScan scan = renderLidar(scene, lidar, table, params.seed, static_cast<std::uint64_t>(k));
+      const LidarScan scan = renderLidar(frameScene, lidar, table, params.seed, static_cast<std::uint64_t>(k));
       writeKittiScan(outDir / ("lidar_" + f + ".bin"), outDir / ("lidar_" + f + ".label"), scan);
     }
+    if (hook) hook(FrameContext{k, timeS, frameScene, rp, table});
     ++result.frames;
   }
-  // Calibration is static (one rig); computed from frame 0's poses.
+  // Calibration is static (one rigid rig; vibration moves both sensors together).
   const RigPoses rp0 = rigPoses(scene, params, 0);
   const Pose lidarToCamera = rp0.camera.inverse() * rp0.lidar;
   writeKittiCalib(outDir / "calib.txt", camera, lidarToCamera);
   writeTransformsYaml(outDir / "transforms.yaml", lidarToCamera);
   writeCameraInfoYaml(outDir / "camera_info.yaml", camera);
   io::writeFileAtomic(outDir / "poses.txt", poses);
+  if (motion.active()) {
+    const Pose b = animator->blowerPose();
+    std::string m = "# sylva simulator: motion sequence (docs/simulator.md, \"Wind and vibration\")\n";
+    m += "fps: " + num(motion.fps) + "\nframes: " + std::to_string(params.frames) + "\n";
+    m += "wind:\n  enabled: " + std::string(motion.wind.enabled ? "true" : "false") +
+         "\n  start_frame: " + std::to_string(motion.wind.startFrame) +
+         "\n  start_s: " + num(motion.timeOfFrame(motion.wind.startFrame)) +
+         "\n  end_s: " + num(motion.timeOfFrame(motion.wind.startFrame) + motion.wind.durationS) +
+         "\n  strength: " + num(motion.wind.strength) + "\n  plants: " + std::to_string(animator->plants().size()) +
+         "\n  blower_to_world: [" + rowMajor34(b) + "]\n";
+    m += "vibration:\n  enabled: " + std::string(motion.vibration.enabled ? "true" : "false") +
+         "\n  rotation_mrad: " + num(motion.vibration.rotationMrad) + "\n  translation_m: " + num(motion.vibration.translationM) + "\n";
+    m += "moved_threshold_m: " + num(motion.movedThresholdM) + "\n";
+    io::writeFileAtomic(outDir / "motion.yaml", m);
+  }
   std::string onto = "id,name,r,g,b\n";
   for (const OntologyClass& c : simOntology().classes())
     onto += std::to_string(c.id) + "," + c.name + "," + std::to_string(c.colorBgr[2]) + "," +

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "sylva/core/error.hpp"
 #include "sylva/synth/sensor_model.hpp"
 
 namespace sylva::sim {
@@ -162,7 +163,12 @@ Box3 bounds(const Primitive& p) {
       break;
     }
     case Shape::Disc: b.grow(p.a - Vec3{p.b.x, p.b.y, 0.01f}); b.grow(p.a + Vec3{p.b.x, p.b.y, 0.01f}); break;
-    case Shape::PorousSlab: b.grow(p.a); b.grow(p.b); break;
+    case Shape::PorousSlab: {
+      // The sheared slab (wind) reaches up to `sway` beyond its rest tile.
+      const Vec3 s{p.sway.x, p.sway.y, 0.0f};
+      b.grow(p.a); b.grow(p.b); b.grow(p.a + s); b.grow(p.b + s);
+      break;
+    }
   }
   return b;
 }
@@ -329,20 +335,35 @@ float Scene::intersectPrimitive(const Primitive& p, std::uint32_t index, const R
       return t;
     }
     case Shape::PorousSlab: {
+      const bool swaying = p.sway.x != 0.0f || p.sway.y != 0.0f;
+      Vec3 lo = p.a, hi = p.b;
+      if (swaying) {
+        lo.x += std::fmin(p.sway.x, 0.0f); lo.y += std::fmin(p.sway.y, 0.0f);
+        hi.x += std::fmax(p.sway.x, 0.0f); hi.y += std::fmax(p.sway.y, 0.0f);
+      }
       float t0 = tMin, t1 = tMax;
-      if (!boxInterval(p.a, p.b, ray.origin, safeInverse(ray.dir), t0, t1)) return kNoHit;
+      if (!boxInterval(lo, hi, ray.origin, safeInverse(ray.dir), t0, t1)) return kNoHit;
       // Poisson thinning: candidates at rate density along the box interval, accepted inside the
-      // slab h(x, y) <= z <= h + height: exactly Beer-Lambert in the slab.
+      // slab h(x, y) <= z <= h + height: exactly Beer-Lambert in the slab. The wind shear is
+      // volume preserving, so the same rate is exact for the sheared slab too.
       float t = t0;
       for (std::uint32_t k = 0; k < 64; ++k) {
         t -= static_cast<float>(std::log(synth::unitFromBits(porousHash(ray.key, index, k)))) / p.density;
         if (!(t < t1)) return kNoHit;
         const Vec3 q = ray.origin + ray.dir * t;
-        const float h = terrain_.heightAt(q.x, q.y);
+        Vec3 r = q;  // rest position of the leaf at q
+        float h = terrain_.heightAt(q.x, q.y);
+        if (swaying) {
+          const float rel = std::clamp((q.z - h) / p.radius, 0.0f, 1.0f);
+          r.x -= p.sway.x * rel * rel;
+          r.y -= p.sway.y * rel * rel;
+          if (r.x < p.a.x || r.x > p.b.x || r.y < p.a.y || r.y > p.b.y) continue;
+          h = terrain_.heightAt(r.x, r.y);
+        }
         // Ragged top: blade tips vary between 55% and 100% of the slab height over ~0.3 m.
         if (!(q.z >= h && q.z <= h + p.radius && t > tMin)) continue;
-        const float top = p.radius * (0.55f + 0.45f * valueNoise(p.instance * 0x9E3779B97F4A7C15ull, q.x, q.y, 0.3f));
-        if (q.z <= h + top && insideCover(p, q)) {
+        const float top = p.radius * (0.55f + 0.45f * valueNoise(p.instance * 0x9E3779B97F4A7C15ull, r.x, r.y, 0.3f));
+        if (q.z <= h + top && insideCover(p, r)) {
           if (normal) {
             *normal = leafNormal(ray.key, index + k * 7919u, ray.dir);
           }
@@ -411,6 +432,28 @@ void Scene::build() {
   sorted.reserve(prims_.size());
   for (std::uint32_t i : order) sorted.push_back(prims_[i]);
   prims_ = std::move(sorted);
+}
+
+void Scene::refit(std::vector<Primitive> displaced) {
+  if (displaced.size() != prims_.size())
+    throw Error("scene.refit", "expected " + std::to_string(prims_.size()) + " primitives, got " +
+                                   std::to_string(displaced.size()));
+  prims_ = std::move(displaced);
+  // Depth-first layout: children come after their parent, so a reverse sweep sees children first.
+  for (std::size_t k = nodes_.size(); k-- > 0;) {
+    Node& n = nodes_[k];
+    Box3 b;
+    if (n.count > 0) {
+      for (std::uint32_t i = n.first; i < n.first + n.count; ++i) b.grow(bounds(prims_[i]));
+    } else {
+      const Node& l = nodes_[k + 1];
+      const Node& r = nodes_[n.right];
+      b.grow(Box3{l.lo, l.hi});
+      b.grow(Box3{r.lo, r.hi});
+    }
+    n.lo = b.lo;
+    n.hi = b.hi;
+  }
 }
 
 template <bool AnyHit>

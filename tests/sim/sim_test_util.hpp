@@ -29,6 +29,13 @@ inline Primitive porousEllipsoid(Vec3 centre, Vec3 radii, float density, SimClas
   return p;
 }
 
+inline Primitive capsule(Vec3 a, Vec3 b, float r, SimClass cls, synth::Material m, std::uint32_t inst) {
+  Primitive p = box(a, b, cls, m, inst);
+  p.shape = Shape::Capsule;
+  p.radius = r;
+  return p;
+}
+
 // Flat ground z = 0 as two big triangles over [-100, 100]^2 (class Soil, instance 1).
 inline void addGround(std::vector<Primitive>& prims) {
   Primitive t;

@@ -56,6 +56,11 @@ struct CameraParams {
   double ledReferenceDistanceM = 4.0; // as synth::SceneParams
   double nirExposureWithLed = 0.5;    // as synth::SceneParams
   double maxDepthM = 500.0;           // rays beyond hit the sky
+  // Frame index whose ray keys decide the porous-leaf draws (and leaf textures, shadow rays);
+  // -1 = the rendered frame itself. Sensor noise always follows the rendered frame. Motion
+  // sequences (sim/motion.hpp) fix it, so foliage that does not move renders the same leaves in
+  // every frame, as a real static bush does, instead of a fresh turbid-medium sample.
+  std::int64_t leafFrame = -1;
   void validate() const;              // throws sylva::Error("camera.<field>", ...)
 };
 
@@ -67,6 +72,8 @@ struct CameraFrame {
 // Counter-based ray key of beam `index` of sensor `sensorTag` in frame `frame` (sensorTag: any
 // constant distinguishing sensors, e.g. 'C' for the camera, 'L' for the lidar).
 std::uint64_t rayKey(std::uint64_t seed, std::uint64_t sensorTag, std::uint64_t frame, std::uint64_t index) noexcept;
+// Key of the camera's primary ray of pixel `index` in `frame` (honours params.leafFrame).
+std::uint64_t cameraRayKey(const CameraParams& params, std::uint64_t seed, std::uint64_t frame, std::uint64_t index) noexcept;
 
 CameraFrame renderCamera(const Scene& scene, const CameraModel& camera, const CameraParams& params,
                          const synth::BandTable& table, std::uint64_t seed, std::uint64_t frame = 0);

@@ -21,10 +21,19 @@
 //   poses.txt                 per frame one row: camera -> world 3x4, row-major (KITTI odometry layout)
 //   ontology.csv              id,name,r,g,b of the class table
 //   manifest.csv              camera frames as rgb+nir items with truth (readable as synthetic:DIR)
+// With motion (params.motion.active(): wind and/or camera vibration, sim/motion.hpp), per camera
+// frame also
+//   camera_NNNN_flow.flo      Middlebury flow, frame k -> k + 1, pixels (wind + vibration)
+//   camera_NNNN_moved.png     255 = the visible point moved by the wind between k and k + 1
+//   camera_NNNN_displacement.tiff  float32 metres: wind displacement of the visible point from rest
+// and once motion.yaml (fps, blow start / end, blower pose, vibration). Frame k is at time k / fps;
+// the robot halts while blowing (frameStepM must be 0), so the sequence is §7.4's M frames before
+// and N frames after the blower is switched on.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,6 +41,7 @@
 #include "sylva/io/dataset.hpp"
 #include "sylva/sim/camera.hpp"
 #include "sylva/sim/lidar.hpp"
+#include "sylva/sim/motion.hpp"
 #include "sylva/sim/scene.hpp"
 
 namespace sylva::sim {
@@ -55,6 +65,8 @@ struct SimulationParams {
   std::string lidarModel = "hdl64e";               // LidarModel::preset names
   RigGeometry rig;
   std::optional<std::filesystem::path> spectraDir; // measured spectra; default the baked table
+  MotionParams motion;                              // wind + vibration (off by default)
+  int externalSensors = 0;  // sensors a FrameHook writes (multicam, stereo); count as selected
   void validate() const;                            // throws sylva::Error("sim.<field>", ...)
 };
 
@@ -62,7 +74,8 @@ struct SimulationParams {
 // a clear "not yet supported" error). Sets params.camera / params.lidar.
 void parseSensors(const std::string& list, SimulationParams& params);
 
-// Camera and lidar poses of frame k (world frame) for a scene.
+// Camera and lidar poses of frame k (world frame) for a scene. With motion.vibration enabled the
+// robot body (and so both sensors) carries frame k's vibrationOffset.
 struct RigPoses {
   Pose robot, camera, lidar;
 };
@@ -85,6 +98,18 @@ struct SimulationResult {
   double renderSeconds = 0.0;
 };
 
-SimulationResult writeFrames(const SimulationParams& params, const std::filesystem::path& outDir);
+// Called once per frame after the camera and lidar files of that frame are written (other
+// sensors' writers, progress output). `scene` is the frame's scene (wind-displaced).
+struct FrameContext {
+  int frame = 0;
+  double timeS = 0;
+  const Scene& scene;
+  const RigPoses& poses;
+  const synth::BandTable& table;
+};
+using FrameHook = std::function<void(const FrameContext&)>;
+
+SimulationResult writeFrames(const SimulationParams& params, const std::filesystem::path& outDir,
+                             const FrameHook& hook = {});
 
 }  // namespace sylva::sim

@@ -59,7 +59,10 @@ enum class Shape : std::uint8_t { Triangle, Capsule, Box, Ellipsoid, Disc, Porou
 //   PorousEllipsoid a = centre, b = radii, yaw, density
 //   PorousSlab      a = box min (x, y, zmin), b = box max (x, y, zmax), radius = slab height
 //                   above the terrain, density; c.x = cover layer + 1 (0 = whole box), c.y = 1
-//                   keeps leaves off the trail
+//                   keeps leaves off the trail; sway = horizontal shear (wind, sim/motion.hpp):
+//                   a leaf at relative height r in [0, 1] above the terrain sits sway * r^2 away
+//                   from its rest position (the cover mask, ragged top and tile box are looked up
+//                   at the rest position); sway = 0 is the rest state
 struct Primitive {
   Shape shape = Shape::Triangle;
   SimClass cls = SimClass::Soil;
@@ -68,6 +71,7 @@ struct Primitive {
   float radius = 0.0f, yaw = 0.0f, density = 0.0f;
   float tint = 1.0f;           // albedo factor of this object (natural variation, 0.7..1.3)
   Vec3 a, b, c;
+  Vec3 sway;                   // PorousSlab only: wind shear at the slab top (m), see above
 };
 
 // The terrain: heights on a regular grid (x0 + i*cell, y0 + j*cell), meshed as two triangles per
@@ -169,6 +173,12 @@ class Scene {
   bool occluded(const Ray& ray, float tMin, float tMax) const noexcept;
 
   const std::vector<Primitive>& primitives() const noexcept { return prims_; }
+  // Replaces the primitives by displaced copies of primitives() (same count, order and shapes;
+  // only positions / sway changed, as sim/motion.hpp does per frame) and refits the BVH bounds
+  // bottom-up in O(n). Primitive indices stay valid, so a hit's index names the same primitive
+  // in every frame. Traversal stays exact for any displacement; only its speed degrades when
+  // primitives move far from where the tree was built. Throws sylva::Error on a count mismatch.
+  void refit(std::vector<Primitive> displaced);
   const Terrain& terrain() const noexcept { return terrain_; }
   const Trail& trail() const noexcept { return trail_; }
   const SunSky& sun() const noexcept { return sun_; }
