@@ -24,6 +24,7 @@ void registerIndexCommand(CLI::App& app, Context& ctx);
 void registerDetectCommand(CLI::App& app, Context& ctx);
 void registerEvalCommand(CLI::App& app, Context& ctx);
 void registerSynthCommand(CLI::App& app, Context& ctx);
+void registerSynthSceneCommand(CLI::App& synth, Context& ctx);  // `sylva synth scene`, under synth
 void registerDemoCommand(CLI::App& app, Context& ctx);
 void registerSegmentCommand(CLI::App& app, Context& ctx);
 void registerBenchCommand(CLI::App& app, Context& ctx);

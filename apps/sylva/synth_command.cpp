@@ -1,4 +1,6 @@
 // sylva synth: write physically-based synthetic multispectral scenes with ground truth.
+// `sylva synth --out DIR ...` writes synth v1's 2D scenes (as before); `sylva synth scene ...`
+// (synth_scene_command.cpp) renders the 3D simulator.
 #include <cstdio>
 #include <memory>
 
@@ -62,6 +64,8 @@ std::vector<synth::Lighting> parseLightings(const std::string& text) {
 }
 
 void runSynth(const SynthOptions& o, Context& ctx) {
+  if (o.out.empty())
+    throw Error("--out", "is required (or use 'sylva synth scene' for the 3D simulator, see sylva synth --help)");
   SynthRequest req;
   req.outDir = o.out;
   req.count = o.count;
@@ -86,9 +90,10 @@ void runSynth(const SynthOptions& o, Context& ctx) {
 
 void registerSynthCommand(CLI::App& app, Context& ctx) {
   CLI::App* cmd = app.add_subcommand(
-      "synth", "Generate synthetic multispectral scenes (R, G, B, NIR) with ground truth");
+      "synth", "Generate synthetic multispectral scenes (R, G, B, NIR) with ground truth; 'synth scene': 3D simulator");
   auto opts = std::make_shared<SynthOptions>();
-  cmd->add_option("--out", opts->out, "Output folder (becomes the dataset synthetic:DIR)")->required();
+  // Required unless the `scene` subcommand is used (checked in runSynth).
+  cmd->add_option("--out", opts->out, "Output folder (becomes the dataset synthetic:DIR)");
   cmd->add_option("--count", opts->count, "Scenes per lighting group")->capture_default_str();
   cmd->add_option("--lighting", opts->lighting,
                   "Lighting group of Table 6.1: good, under-exposure, over-exposure, shining, shadow, or all")
@@ -106,13 +111,20 @@ void registerSynthCommand(CLI::App& app, Context& ctx) {
   cmd->footer(
       "Writes, per scene, the band files, the class-label and vegetation truth images, and\n"
       "DIR/manifest.csv (id, layout, files, truth, truth_encoding, group). Ids are <lighting>_<k>.\n"
-      "The same seed gives bit-identical scenes.\n\n"
+      "The same seed gives bit-identical scenes.\n"
+      "'sylva synth scene --help': the 3D simulator (camera, lidar, wind motion).\n\n"
       "Examples:\n"
       "  sylva synth --out scenes --lighting all --count 4 --active-nir\n"
       "  sylva synth --out scenes16 --bit-depth 16 --size 320x240 --seed 7\n"
       "  sylva synth --out measured --spectra ../shared/data/spectra --lighting shadow\n"
       "  sylva detect vegetation --dataset synthetic:scenes --index mndvi --threshold otsu --out OUT");
-  cmd->callback([opts, &ctx] { runSynth(*opts, ctx); });
+  registerSynthSceneCommand(*cmd, ctx);
+  cmd->require_subcommand(0, 1);
+  CLI::App* scene = cmd->get_subcommand("scene");
+  cmd->callback([opts, scene, &ctx] {
+    if (scene->parsed()) return;  // `sylva synth scene ...` ran its own callback
+    runSynth(*opts, ctx);
+  });
 }
 
 }  // namespace sylva::cli

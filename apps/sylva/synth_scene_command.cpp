@@ -1,0 +1,225 @@
+// sylva synth scene: render a 3D simulator sequence (sim/frames.hpp) — camera, lidar and, when
+// built in, MultiCam/PMD and stereo — with ground truth, calibration, optional wind-driven
+// vegetation motion and camera vibration (sim/motion.hpp), and a manifest readable as
+// synthetic:DIR.
+//
+// Everything the user typed is checked before the output folder is touched; if rendering fails
+// after the folder was created by this run, the folder is removed again, so a failed run leaves
+// no partial dataset behind.
+#include <opencv2/core/utility.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli_util.hpp"
+#include "command.hpp"
+#include "sylva/sim/frames.hpp"
+
+namespace sylva::cli {
+namespace fs = std::filesystem;
+namespace {
+
+struct SceneOptions {
+  std::string preset = "forest-trail";
+  std::string yaml;
+  std::uint64_t seed = 1;
+  std::string sensors = "camera,lidar";
+  int frames = 1;
+  std::string out;
+  std::string size = "640x480";
+  std::string lidar = "hdl64e";
+  std::string lighting = "good";
+  bool activeNir = false;
+  int bitDepth = 8;
+  std::optional<double> step;
+  std::optional<int> windFrame;
+  double windDuration = 5.0;
+  double windStrength = 1.0;
+  std::optional<double> vibrationMrad;
+  double fps = 30.0;
+  int threads = 0;
+  std::string spectra;
+};
+
+const std::set<std::string>& knownSensors() {
+  static const std::set<std::string> k = {"camera", "lidar", "multicam", "stereo"};
+  return k;
+}
+
+// Error subjects of sim::SimulationParams::validate and friends -> the option the user typed.
+[[noreturn]] void rethrowSceneError(const Error& e) {
+  static const std::pair<const char*, const char*> kSubjects[] = {
+      {"preset", "--preset"},          {"sim.frames", "--frames"},
+      {"sim.sensors", "--sensors"},    {"sim.width", "--size"},
+      {"sim.frameStepM", "--step"},    {"lidar", "--lidar"},
+      {"camera.bitDepth", "--bit-depth"}, {"wind.startFrame", "--wind"},
+      {"wind.durationS", "--wind-duration"}, {"wind.strength", "--wind-strength"},
+      {"vibration.rotationMrad", "--vibration"}, {"motion.fps", "--fps"}};
+  for (const auto& [subject, option] : kSubjects)
+    if (e.subject() == subject) throw Error(option, e.problem());
+  throw e;
+}
+
+std::vector<std::string> splitSensors(const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream ss(list);
+  for (std::string item; std::getline(ss, item, ',');) {
+    if (!knownSensors().count(item))
+      throw Error("--sensors", "unknown sensor '" + item + "' (known: camera, lidar, multicam, stereo)");
+    for (const std::string& s : out)
+      if (s == item) throw Error("--sensors", "sensor '" + item + "' given twice");
+    out.push_back(item);
+  }
+  if (out.empty()) throw Error("--sensors", "no sensor selected (known: camera, lidar, multicam, stereo)");
+  return out;
+}
+
+sim::SimulationParams buildParams(const SceneOptions& o, std::vector<std::string>& external) {
+  sim::SimulationParams p;
+  try {
+    p.preset = o.preset;
+    if (!o.yaml.empty()) p.sceneFile = fs::path(o.yaml);
+    p.seed = o.seed;
+    p.frames = o.frames;
+    p.camera = p.lidar = false;
+    for (const std::string& s : splitSensors(o.sensors)) {
+      if (s == "camera") p.camera = true;
+      else if (s == "lidar") p.lidar = true;
+      else external.push_back(s);
+    }
+    if (!external.empty())
+      throw Error("--sensors", "sensor '" + external.front() +
+                                   "' is not built into this sylva yet (available: camera, lidar)");
+    const cv::Size size = parseSize(o.size, "--size");
+    p.width = size.width;
+    p.height = size.height;
+    p.lidarModel = o.lidar;
+    const auto lighting = synth::parseLighting(o.lighting);
+    if (!lighting) throw Error("--lighting", "unknown lighting '" + o.lighting + "'");
+    p.cameraParams.lighting = *lighting;
+    p.cameraParams.activeNir = o.activeNir;
+    p.cameraParams.bitDepth = o.bitDepth;
+    p.motion.fps = o.fps;
+    if (o.windFrame) {
+      p.motion.wind.enabled = true;
+      p.motion.wind.startFrame = *o.windFrame;
+      p.motion.wind.durationS = o.windDuration;
+      p.motion.wind.strength = o.windStrength;
+      // §7.4: the robot halts to blow; its running engine shakes the cameras.
+      if (o.step && *o.step != 0) throw Error("--step", "must be 0 with --wind: the robot halts while blowing (§7.4)");
+      p.frameStepM = 0;
+    } else if (o.step) {
+      p.frameStepM = *o.step;
+    }
+    const double vib = o.vibrationMrad ? *o.vibrationMrad : (o.windFrame ? 1.0 : 0.0);
+    p.motion.vibration.enabled = vib > 0;
+    p.motion.vibration.rotationMrad = vib;
+    if (o.vibrationMrad && vib < 0) throw Error("--vibration", "must be >= 0 mrad");
+    if (!o.spectra.empty()) {
+      if (!fs::is_directory(o.spectra)) throw Error(o.spectra, "spectra folder not found");
+      p.spectraDir = fs::path(o.spectra);
+    }
+    if (o.threads < 0) throw Error("--threads", "must be >= 0 (0 = all cores)");
+    p.externalSensors = static_cast<int>(external.size());
+    p.validate();
+    // Parse the scene description now (bad YAML / unknown preset) rather than after mkdir.
+    if (p.sceneFile) {
+      if (!fs::is_regular_file(*p.sceneFile)) throw Error(o.yaml, "scene description not found");
+      (void)sim::loadSceneDescription(*p.sceneFile);
+    } else {
+      (void)sim::presetDescription(p.preset);
+    }
+  } catch (const Error& e) {
+    rethrowSceneError(e);
+  }
+  return p;
+}
+
+void runScene(const SceneOptions& o, Context& ctx) {
+  std::vector<std::string> external;
+  const sim::SimulationParams params = buildParams(o, external);
+  const fs::path out = o.out;
+  if (fs::exists(out) && !fs::is_directory(out)) throw Error(o.out, "exists and is not a folder");
+  if (o.threads > 0) cv::setNumThreads(o.threads);
+  const bool created = !fs::exists(out);
+  fs::create_directories(out);
+  Progress progress(static_cast<std::size_t>(params.frames), ctx.quiet, "frames");
+  sim::SimulationResult result;
+  try {
+    result = sim::writeFrames(params, out, [&](const sim::FrameContext& f) {
+      char id[16];
+      std::snprintf(id, sizeof id, "%04d", f.frame);
+      progress.step(std::string("frame ") + id);
+    });
+  } catch (...) {
+    if (created) {
+      std::error_code ec;
+      fs::remove_all(out, ec);
+    }
+    throw;
+  }
+  const std::string scene = params.sceneFile ? params.sceneFile->string() : params.preset;
+  std::printf("sylva synth scene: %d frame(s) of %s (seed %llu, sensors %s) in %s, %.1f s", result.frames,
+              scene.c_str(), static_cast<unsigned long long>(params.seed), o.sensors.c_str(), o.out.c_str(),
+              result.renderSeconds);
+  if (!result.manifest.empty()) std::printf("; use it as --dataset synthetic:%s", o.out.c_str());
+  std::printf("\n");
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+void registerSynthSceneCommand(CLI::App& synth, Context& ctx) {
+  CLI::App* cmd = synth.add_subcommand(
+      "scene", "Render a 3D scene sequence (camera R/G/B/NIR, lidar) with exact ground truth and optional wind motion");
+  // Options of `sylva synth` (v1) must not be taken silently for this command's.
+  cmd->fallthrough(false);
+  auto o = std::make_shared<SceneOptions>();
+  cmd->add_flag("-q,--quiet", ctx.quiet, "No progress output on stderr");
+  cmd->add_option("--out", o->out, "Output folder (becomes the dataset synthetic:DIR)")->required();
+  auto* preset = cmd->add_option("--preset", o->preset, "Scene preset: forest-trail, corn-field, campus, off-road-tall-grass")
+                     ->capture_default_str();
+  cmd->add_option("--yaml", o->yaml, "Scene description file (YAML, docs/simulator.md) instead of a preset")
+      ->excludes(preset);
+  cmd->add_option("--seed", o->seed, "Random seed of the scene layout and every stochastic draw")->capture_default_str();
+  cmd->add_option("--sensors", o->sensors, "Comma-separated: camera, lidar, multicam, stereo")->capture_default_str();
+  cmd->add_option("--frames", o->frames, "Number of frames")->capture_default_str();
+  cmd->add_option("--size", o->size, "Camera image size WIDTHxHEIGHT")->capture_default_str();
+  cmd->add_option("--lidar", o->lidar, "Lidar model: hdl64e, os1-64, lms221")->capture_default_str();
+  cmd->add_option("--lighting", o->lighting, "Lighting group: good, under-exposure, over-exposure, shining, shadow")
+      ->capture_default_str();
+  cmd->add_flag("--active-nir", o->activeNir, "Add the camera's active 870 nm NIR source");
+  cmd->add_option("--bit-depth", o->bitDepth, "Bits per camera sample (8 or 16)")->capture_default_str();
+  cmd->add_option("--step", o->step, "Metres the robot drives along the trail per frame (default 1; 0 with --wind)");
+  cmd->add_option("--wind", o->windFrame,
+                  "Switch the blower at the robot's front on at this frame (robot halted; writes motion truth)");
+  cmd->add_option("--wind-duration", o->windDuration, "Seconds the blower runs")->capture_default_str();
+  cmd->add_option("--wind-strength", o->windStrength, "Scale of every plant's bending amplitude")->capture_default_str();
+  cmd->add_option("--vibration", o->vibrationMrad,
+                  "Camera vibration, rms rotation per frame in mrad (default 1 with --wind, else 0 = off)");
+  cmd->add_option("--fps", o->fps, "Frame rate of the sequence (time between frames)")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Render threads (0 = all cores); output is identical for any count")
+      ->capture_default_str();
+  cmd->add_option("--spectra", o->spectra, "Folder of measured spectra; default: the baked table");
+  cmd->footer(
+      "Writes <sensor>_<frame>_<what>.<ext> files (camera_0000_rgb.png, camera_0000_nir.png,\n"
+      "camera_0000_labels.png, camera_0000_truth.png, camera_0000_depth.tiff, lidar_0000.bin,\n"
+      "lidar_0000.label, ...), calib.txt, transforms.yaml, camera_info.yaml, poses.txt, ontology.csv\n"
+      "and, with the camera, manifest.csv (the dataset synthetic:DIR). With --wind or --vibration also\n"
+      "camera_NNNN_flow.flo, camera_NNNN_moved.png, camera_NNNN_displacement.tiff and motion.yaml.\n"
+      "See docs/formats.md. The same options give identical files for any --threads.\n\n"
+      "Examples:\n"
+      "  sylva synth scene --preset forest-trail --seed 7 --sensors camera,lidar --frames 20 --out DIR\n"
+      "  sylva synth scene --preset off-road-tall-grass --sensors camera --frames 30 --wind 10 --out blow\n"
+      "  sylva synth scene --yaml my_scene.yaml --sensors lidar --lidar os1-64 --out scans\n"
+      "  sylva detect vegetation --dataset synthetic:DIR --index ndvi --threshold otsu --out OUT");
+  cmd->callback([o, &ctx] { runScene(*o, ctx); });
+}
+
+}  // namespace sylva::cli

@@ -1,0 +1,100 @@
+// `sylva synth scene`: the 3D simulator from the command line (files, manifest, errors).
+#include "cli_support.hpp"
+
+namespace sylva::test {
+namespace {
+
+namespace fs = std::filesystem;
+using SynthScene = CliTest;
+
+TEST_F(SynthScene, WritesFramesAndADatasetTheReadersAccept) {
+  const CliResult r = run({"synth", "scene", "--preset", "forest-trail", "--seed", "7", "--sensors", "camera,lidar",
+                           "--frames", "2", "--size", "96x72", "--out", path("sim"), "--threads", "2"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"camera_0000_rgb.png", "camera_0000_nir.png", "camera_0000_labels.png", "camera_0001_truth.png",
+                        "camera_0001_depth.tiff", "lidar_0000.bin", "lidar_0000.label", "lidar_0001.bin", "manifest.csv",
+                        "calib.txt", "transforms.yaml", "camera_info.yaml", "poses.txt", "ontology.csv"})
+    EXPECT_TRUE(fs::exists(path("sim") + "/" + f)) << f;
+  EXPECT_FALSE(fs::exists(path("sim/camera_0000_flow.flo")));  // no motion without --wind / --vibration
+  // One .label entry (uint32) per .bin point (4 x float32).
+  EXPECT_EQ(fs::file_size(path("sim/lidar_0000.bin")) / 16, fs::file_size(path("sim/lidar_0000.label")) / 4);
+  EXPECT_GT(fs::file_size(path("sim/lidar_0000.label")), 1000u);
+  // Progress: one line per frame on stderr; the summary names the dataset spec.
+  EXPECT_NE(r.err.find("[2/2]"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("synthetic:" + path("sim")), std::string::npos) << r.out;
+
+  const CliResult d = run({"detect", "vegetation", "--dataset", "synthetic:" + path("sim"), "--index", "ndvi",
+                           "--threshold", "otsu", "--out", path("pred"), "--quiet"});
+  ASSERT_EQ(d.code, 0) << d.err;
+  const CliResult e = run({"eval", "vegetation", "--dataset", "synthetic:" + path("sim"), "--pred", path("pred"),
+                           "--out", path("pred/eval.json"), "--summary-only"});
+  ASSERT_EQ(e.code, 0) << e.err;
+  const nlohmann::json ev = readJson(path("pred/eval.json"));
+  EXPECT_EQ(ev["count"].get<int>(), 2) << ev.dump();
+  EXPECT_EQ(ev["failed"].get<int>(), 0) << ev.dump();
+}
+
+TEST_F(SynthScene, WindWritesMotionTruth) {
+  const CliResult r = run({"synth", "scene", "--preset", "off-road-tall-grass", "--sensors", "camera", "--frames", "3",
+                           "--wind", "1", "--size", "80x60", "--out", path("blow"), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"camera_0000_flow.flo", "camera_0002_moved.png", "camera_0002_displacement.tiff", "motion.yaml"})
+    EXPECT_TRUE(fs::exists(path("blow") + "/" + f)) << f;
+  EXPECT_EQ(fs::file_size(path("blow/camera_0001_flow.flo")), 12u + 80u * 60u * 8u);
+  const std::string motion = readText(path("blow/motion.yaml"));
+  EXPECT_NE(motion.find("start_frame: 1"), std::string::npos) << motion;
+  // Halted robot: every camera pose row differs only by the vibration (millimetres).
+  EXPECT_TRUE(r.err.empty()) << r.err;  // --quiet
+}
+
+TEST_F(SynthScene, BadOptionsFailWithOneLineAndNoOutput) {
+  struct Case {
+    std::vector<std::string> args;
+    std::string option;
+  };
+  const std::vector<Case> cases = {
+      {{"--preset", "moon-base"}, "--preset"},
+      {{"--sensors", "camera,radar"}, "--sensors"},
+      {{"--frames", "0"}, "--frames"},
+      {{"--frames", "lots"}, "--frames"},
+      {{"--size", "0x10"}, "--size"},
+      {{"--lidar", "hdl32"}, "--lidar"},
+      {{"--wind", "2", "--step", "1"}, "--step"},
+      {{"--yaml", "missing.yaml"}, "missing.yaml"},
+      {{"--count", "3"}, "--count"},  // synth v1's option is not this command's
+  };
+  int k = 0;
+  for (const Case& c : cases) {
+    const std::string out = path("bad" + std::to_string(k++));
+    std::vector<std::string> args = {"synth", "scene", "--out", out};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    const CliResult r = run(args);
+    EXPECT_NE(r.code, 0) << c.option;
+    ASSERT_EQ(r.errorLines().size(), 1u) << c.option << ": " << r.err;
+    EXPECT_NE(r.errorLines()[0].find(c.option), std::string::npos) << r.errorLines()[0];
+    EXPECT_FALSE(fs::exists(out)) << c.option << ": partial output left behind";
+  }
+  // Bad YAML content names the file and the field.
+  std::ofstream(path("scene.yaml")) << "name: x\ntrees: {count: -3}\n";
+  const CliResult y = run({"synth", "scene", "--yaml", path("scene.yaml"), "--out", path("y")});
+  EXPECT_NE(y.code, 0);
+  ASSERT_EQ(y.errorLines().size(), 1u) << y.err;
+  EXPECT_NE(y.errorLines()[0].find("trees.count"), std::string::npos) << y.errorLines()[0];
+  EXPECT_FALSE(fs::exists(path("y")));
+}
+
+TEST_F(SynthScene, PlainSynthStillNeedsOutAndSceneHasHelp) {
+  const CliResult r = run({"synth", "--count", "1"});
+  EXPECT_NE(r.code, 0);
+  ASSERT_EQ(r.errorLines().size(), 1u) << r.err;
+  EXPECT_NE(r.errorLines()[0].find("--out"), std::string::npos);
+  const CliResult h = run({"synth", "scene", "--help"});
+  EXPECT_EQ(h.code, 0) << h.err;
+  EXPECT_NE(h.out.find("Examples:"), std::string::npos);
+  EXPECT_NE(h.out.find("--wind"), std::string::npos);
+  const CliResult s = run({"synth", "--help"});
+  EXPECT_NE(s.out.find("scene"), std::string::npos) << s.out;
+}
+
+}  // namespace
+}  // namespace sylva::test
