@@ -43,8 +43,17 @@ TEST_F(SynthScene, WindWritesMotionTruth) {
   EXPECT_EQ(fs::file_size(path("blow/camera_0001_flow.flo")), 12u + 80u * 60u * 8u);
   const std::string motion = readText(path("blow/motion.yaml"));
   EXPECT_NE(motion.find("start_frame: 1"), std::string::npos) << motion;
-  // Halted robot: every camera pose row differs only by the vibration (millimetres).
   EXPECT_TRUE(r.err.empty()) << r.err;  // --quiet
+  // Same options on one thread: byte-identical files (images, flow, masks, manifest, motion.yaml).
+  const CliResult one = run({"synth", "scene", "--preset", "off-road-tall-grass", "--sensors", "camera", "--frames", "3",
+                             "--wind", "1", "--size", "80x60", "--out", path("blow1"), "--quiet", "--threads", "1"});
+  ASSERT_EQ(one.code, 0) << one.err;
+  int files = 0;
+  for (const auto& f : fs::directory_iterator(path("blow"))) {
+    EXPECT_EQ(readText(f.path()), readText(path("blow1") / f.path().filename())) << f.path();
+    ++files;
+  }
+  EXPECT_EQ(files, 3 * 10 + 7);  // 10 per camera frame + calib, transforms, camera_info, poses, ontology, motion, manifest
 }
 
 TEST_F(SynthScene, BadOptionsFailWithOneLineAndNoOutput) {
