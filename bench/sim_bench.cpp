@@ -3,10 +3,12 @@
 // frame 0; lidar Velodyne HDL-64E (64 x 2083 beams). Reference in the same run: synth v1's 2D
 // 640x480 scene (synth::generateScene), the per-frame cost the 3D renderer replaces.
 //
-// Every benchmark also reports `cpu_ms`: process CPU time per iteration summed over all threads
+// The camera, lidar and wind benchmarks also report `cpu_ms`: process CPU time per iteration summed over all threads
 // (std::clock), next to Google Benchmark's wall ("Time", UseRealTime) and main-thread CPU.
 // BM_WindFrame: one 640x480 frame of a wind sequence (off-road-tall-grass, blower on): displace
 // the vegetation and refit the BVH (sceneAt), render the camera, render the motion truth.
+// MultiCam (640x480 colour + 64x48 PMD, 4x4 sub-rays) and stereo pair (2 x 640x480) sit at the rig
+// camera's pose; their reference in the same run is BM_Camera640x480.
 //
 //   build/bin/sim_bench --benchmark_min_time=2
 #include <benchmark/benchmark.h>
@@ -17,6 +19,8 @@
 
 #include "sylva/sim/frames.hpp"
 #include "sylva/sim/motion.hpp"
+#include "sylva/sim/multicam.hpp"
+#include "sylva/sim/stereo.hpp"
 #include "sylva/synth/scene.hpp"
 
 namespace {
@@ -28,10 +32,12 @@ struct Fixture {
   sim::Scene scene;
   sim::CameraModel camera;
   sim::LidarModel lidar;
+  sim::MultiCamModel multicam = sim::MultiCamModel::standard();
+  sim::StereoModel stereo = sim::StereoModel::standard();
   Fixture() : scene(sim::buildScene(sim::presetDescription("forest-trail"), 1)) {
     const sim::RigPoses rp = sim::rigPoses(scene, params, 0);
     camera = sim::rigCamera(params);
-    camera.pose = rp.camera;
+    camera.pose = multicam.colour.pose = stereo.left.pose = rp.camera;
     lidar = sim::LidarModel::velodyneHdl64e();
     lidar.pose = rp.lidar;
   }
@@ -125,6 +131,22 @@ void BM_WindFrame(benchmark::State& state) {
   cpu.report(state);
 }
 
+void BM_MultiCamFrame(benchmark::State& state) {
+  const Fixture& f = fixture();
+  Threads t(static_cast<int>(state.range(0)));
+  std::uint64_t frame = 0;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(sim::renderMultiCam(f.scene, f.multicam, sim::MultiCamParams{}, synth::bakedBandTable(), 1, frame++));
+}
+
+void BM_StereoPair(benchmark::State& state) {
+  const Fixture& f = fixture();
+  Threads t(static_cast<int>(state.range(0)));
+  std::uint64_t frame = 0;
+  for (auto _ : state)
+    benchmark::DoNotOptimize(sim::renderStereo(f.scene, f.stereo, sim::CameraParams{}, synth::bakedBandTable(), 1, frame++));
+}
+
 void BM_ReferenceSynthV1Scene640x480(benchmark::State& state) {
   Threads t(static_cast<int>(state.range(0)));
   synth::SceneParams p;
@@ -140,6 +162,8 @@ BENCHMARK(BM_Camera640x480)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseR
 BENCHMARK(BM_LidarHdl64e)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_CameraPlusLidar)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_WindFrame)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_MultiCamFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StereoPair)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_ReferenceSynthV1Scene640x480)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

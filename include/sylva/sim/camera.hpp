@@ -61,6 +61,7 @@ struct CameraParams {
   // sequences (sim/motion.hpp) fix it, so foliage that does not move renders the same leaves in
   // every frame, as a real static bush does, instead of a fresh turbid-medium sample.
   std::int64_t leafFrame = -1;
+  bool worldTexture = false;          // view-independent fine texture (Shader::setWorldTexture; stereo)
   void validate() const;              // throws sylva::Error("camera.<field>", ...)
 };
 
