@@ -1,5 +1,5 @@
-// sylva_sim_render — developer tool for the 3D simulator (sim/frames.hpp) until `sylva synth scene`
-// is wired into the CLI.
+// sylva_sim_render — developer tool for the 3D simulator (sim/frames.hpp); users run `sylva synth scene`
+// (docs/cli.md), which also covers MultiCam, stereo and wind. This tool makes the docs pictures.
 //
 //   build/bin/sylva_sim_render OUT_DIR [--preset NAME | --scene FILE.yaml] [--seed N] [--frames N]
 //       [--sensors camera,lidar] [--lidar hdl64e|os1-64|lms221] [--size WxH] [--lighting GROUP]

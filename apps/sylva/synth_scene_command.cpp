@@ -1,5 +1,5 @@
-// sylva synth scene: render a 3D simulator sequence (sim/frames.hpp) — camera, lidar and, when
-// built in, MultiCam/PMD and stereo — with ground truth, calibration, optional wind-driven
+// sylva synth scene: render a 3D simulator sequence (sim/frames.hpp) — camera, lidar, MultiCam/PMD
+// (sim/multicam.hpp) and stereo (sim/stereo.hpp) — with ground truth, calibration, optional wind-driven
 // vegetation motion and camera vibration (sim/motion.hpp), and a manifest readable as
 // synthetic:DIR.
 //
@@ -8,6 +8,7 @@
 // no partial dataset behind.
 #include <opencv2/core/utility.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -20,6 +21,8 @@
 #include "cli_util.hpp"
 #include "command.hpp"
 #include "sylva/sim/frames.hpp"
+#include "sylva/sim/multicam.hpp"
+#include "sylva/sim/stereo.hpp"
 
 namespace sylva::cli {
 namespace fs = std::filesystem;
@@ -93,9 +96,6 @@ sim::SimulationParams buildParams(const SceneOptions& o, std::vector<std::string
       else if (s == "lidar") p.lidar = true;
       else external.push_back(s);
     }
-    if (!external.empty())
-      throw Error("--sensors", "sensor '" + external.front() +
-                                   "' is not built into this sylva yet (available: camera, lidar)");
     const cv::Size size = parseSize(o.size, "--size");
     p.width = size.width;
     p.height = size.height;
@@ -150,13 +150,37 @@ void runScene(const SceneOptions& o, Context& ctx) {
   const bool created = !fs::exists(out);
   fs::create_directories(out);
   Progress progress(static_cast<std::size_t>(params.frames), ctx.quiet, "frames");
+  const bool multicam = std::find(external.begin(), external.end(), "multicam") != external.end();
+  const bool stereo = std::find(external.begin(), external.end(), "stereo") != external.end();
+  // MultiCam and stereo sit at the rig camera's pose (same optical centre; stereo: left view) and
+  // render the frame's wind-displaced scene; in motion sequences they see the same static leaves.
+  sim::MultiCamModel mcModel = sim::MultiCamModel::standard();
+  sim::MultiCamParams mcParams;
+  mcParams.colour = params.cameraParams;
+  sim::StereoModel stModel = sim::StereoModel::standard();
+  sim::CameraParams stParams = params.cameraParams;
+  if (params.motion.active()) mcParams.colour.leafFrame = stParams.leafFrame = 0;
   sim::SimulationResult result;
   try {
     result = sim::writeFrames(params, out, [&](const sim::FrameContext& f) {
+      if (multicam) {
+        mcModel.colour.pose = f.poses.camera;
+        sim::writeMultiCamFrame(out, f.frame,
+                                sim::renderMultiCam(f.scene, mcModel, mcParams, f.table, params.seed,
+                                                    static_cast<std::uint64_t>(f.frame)),
+                                mcModel);
+      }
+      if (stereo) {
+        stModel.left.pose = f.poses.camera;
+        sim::writeStereoFrame(out, f.frame, sim::renderStereo(f.scene, stModel, stParams, f.table, params.seed,
+                                                              static_cast<std::uint64_t>(f.frame)));
+      }
       char id[16];
       std::snprintf(id, sizeof id, "%04d", f.frame);
       progress.step(std::string("frame ") + id);
     });
+    if (multicam) sim::writeMultiCamCalib(out, mcModel, mcParams.pmd);
+    if (stereo) sim::writeStereoCalib(out, stModel);
   } catch (...) {
     if (created) {
       std::error_code ec;
@@ -177,7 +201,7 @@ void runScene(const SceneOptions& o, Context& ctx) {
 
 void registerSynthSceneCommand(CLI::App& synth, Context& ctx) {
   CLI::App* cmd = synth.add_subcommand(
-      "scene", "Render a 3D scene sequence (camera R/G/B/NIR, lidar) with exact ground truth and optional wind motion");
+      "scene", "Render a 3D scene sequence (camera R/G/B/NIR, lidar, MultiCam/PMD, stereo) with exact ground truth and optional wind motion");
   // Options of `sylva synth` (v1) must not be taken silently for this command's.
   cmd->fallthrough(false);
   auto o = std::make_shared<SceneOptions>();
@@ -211,11 +235,14 @@ void registerSynthSceneCommand(CLI::App& synth, Context& ctx) {
       "Writes <sensor>_<frame>_<what>.<ext> files (camera_0000_rgb.png, camera_0000_nir.png,\n"
       "camera_0000_labels.png, camera_0000_truth.png, camera_0000_depth.tiff, lidar_0000.bin,\n"
       "lidar_0000.label, ...), calib.txt, transforms.yaml, camera_info.yaml, poses.txt, ontology.csv\n"
-      "and, with the camera, manifest.csv (the dataset synthetic:DIR). With --wind or --vibration also\n"
-      "camera_NNNN_flow.flo, camera_NNNN_moved.png, camera_NNNN_displacement.tiff and motion.yaml.\n"
+      "and, with the camera, manifest.csv (the dataset synthetic:DIR). multicam: multicam_NNNN_rgb.png,\n"
+      "multicam_NNNN_nir.png, multicam_NNNN_pmd_*.tiff/png, multicam_calib.yaml (640x480 + 64x48 PMD);\n"
+      "stereo: stereo_NNNN_left/right.png, _disparity.tiff, ..., stereo_calib.txt (640x480, 14 cm).\n"
+      "With --wind or --vibration also camera_NNNN_flow.flo, camera_NNNN_moved.png,\n"
+      "camera_NNNN_displacement.tiff and motion.yaml.\n"
       "See docs/formats.md. The same options give identical files for any --threads.\n\n"
       "Examples:\n"
-      "  sylva synth scene --preset forest-trail --seed 7 --sensors camera,lidar --frames 20 --out DIR\n"
+      "  sylva synth scene --preset forest-trail --seed 7 --sensors camera,lidar,multicam,stereo --frames 20 --out DIR\n"
       "  sylva synth scene --preset off-road-tall-grass --sensors camera --frames 30 --wind 10 --out blow\n"
       "  sylva synth scene --yaml my_scene.yaml --sensors lidar --lidar os1-64 --out scans\n"
       "  sylva detect vegetation --dataset synthetic:DIR --index ndvi --threshold otsu --out OUT");

@@ -56,6 +56,20 @@ TEST_F(SynthScene, WindWritesMotionTruth) {
   EXPECT_EQ(files, 3 * 10 + 7);  // 10 per camera frame + calib, transforms, camera_info, poses, ontology, motion, manifest
 }
 
+TEST_F(SynthScene, MultiCamAndStereoThroughTheFrameHook) {
+  // Without camera or lidar: only the hook's sensors, no manifest (no rgb+nir camera frames).
+  const CliResult r = run({"synth", "scene", "--preset", "campus", "--sensors", "multicam,stereo", "--frames", "1",
+                           "--out", path("ms"), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* f : {"multicam_0000_rgb.png", "multicam_0000_nir.png", "multicam_0000_pmd_depth.tiff",
+                        "multicam_0000_pmd_a1.tiff", "multicam_calib.yaml", "stereo_0000_left.png", "stereo_0000_right.png",
+                        "stereo_0000_disparity.tiff", "stereo_calib.txt", "calib.txt", "poses.txt"})
+    EXPECT_TRUE(fs::exists(path("ms") + "/" + f)) << f;
+  EXPECT_FALSE(fs::exists(path("ms/manifest.csv")));
+  EXPECT_FALSE(fs::exists(path("ms/camera_0000_rgb.png")));
+  EXPECT_EQ(r.out.find("synthetic:"), std::string::npos) << r.out;
+}
+
 TEST_F(SynthScene, BadOptionsFailWithOneLineAndNoOutput) {
   struct Case {
     std::vector<std::string> args;
