@@ -20,6 +20,7 @@
 
 #include "cli_util.hpp"
 #include "command.hpp"
+#include "sylva/io/atomic_write.hpp"
 #include "sylva/sim/frames.hpp"
 #include "sylva/sim/multicam.hpp"
 #include "sylva/sim/stereo.hpp"
@@ -169,6 +170,19 @@ void runScene(const SceneOptions& o, Context& ctx) {
                                 sim::renderMultiCam(f.scene, mcModel, mcParams, f.table, params.seed,
                                                     static_cast<std::uint64_t>(f.frame)),
                                 mcModel);
+        if (params.motion.active()) {
+          // §7.4 records the blow with the MultiCam: its colour image gets the motion truth too
+          // (same leaf draws as its renderCamera call, leafFrame 0).
+          sim::CameraModel next = mcModel.colour;
+          next.pose = sim::rigPoses(f.scene, params, f.frame + 1).camera;
+          const sim::MotionTruth mt = sim::renderMotionTruth(f.scene, f.animator, params.motion, mcModel.colour, next,
+                                                             mcParams.colour, params.seed, f.frame);
+          char stem[32];
+          std::snprintf(stem, sizeof stem, "multicam_%04d", f.frame);
+          sim::writeFlo(out / (std::string(stem) + "_flow.flo"), mt.flow);
+          io::writeImageAtomic(out / (std::string(stem) + "_moved.png"), mt.moved);
+          io::writeImageAtomic(out / (std::string(stem) + "_displacement.tiff"), mt.windOffset);
+        }
       }
       if (stereo) {
         stModel.left.pose = f.poses.camera;
@@ -238,8 +252,8 @@ void registerSynthSceneCommand(CLI::App& synth, Context& ctx) {
       "and, with the camera, manifest.csv (the dataset synthetic:DIR). multicam: multicam_NNNN_rgb.png,\n"
       "multicam_NNNN_nir.png, multicam_NNNN_pmd_*.tiff/png, multicam_calib.yaml (640x480 + 64x48 PMD);\n"
       "stereo: stereo_NNNN_left/right.png, _disparity.tiff, ..., stereo_calib.txt (640x480, 14 cm).\n"
-      "With --wind or --vibration also camera_NNNN_flow.flo, camera_NNNN_moved.png,\n"
-      "camera_NNNN_displacement.tiff and motion.yaml.\n"
+      "With --wind or --vibration also <camera|multicam>_NNNN_flow.flo, _moved.png,\n"
+      "_displacement.tiff and motion.yaml.\n"
       "See docs/formats.md. The same options give identical files for any --threads.\n\n"
       "Examples:\n"
       "  sylva synth scene --preset forest-trail --seed 7 --sensors camera,lidar,multicam,stereo --frames 20 --out DIR\n"

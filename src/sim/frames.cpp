@@ -251,7 +251,7 @@ SimulationResult writeFrames(const SimulationParams& params, const std::filesyst
       const LidarScan scan = renderLidar(frameScene, lidar, table, params.seed, static_cast<std::uint64_t>(k));
       writeKittiScan(outDir / ("lidar_" + f + ".bin"), outDir / ("lidar_" + f + ".label"), scan);
     }
-    if (hook) hook(FrameContext{k, timeS, frameScene, rp, table});
+    if (hook) hook(FrameContext{k, timeS, frameScene, rp, table, *animator});
     ++result.frames;
   }
   // Calibration is static (one rigid rig; vibration moves both sensors together).

@@ -68,6 +68,14 @@ TEST_F(SynthScene, MultiCamAndStereoThroughTheFrameHook) {
   EXPECT_FALSE(fs::exists(path("ms/manifest.csv")));
   EXPECT_FALSE(fs::exists(path("ms/camera_0000_rgb.png")));
   EXPECT_EQ(r.out.find("synthetic:"), std::string::npos) << r.out;
+  // With the blower the MultiCam (the 30 fps camera of §7.4) gets its own motion truth.
+  const CliResult w = run({"synth", "scene", "--preset", "corn-field", "--sensors", "multicam", "--frames", "2", "--wind",
+                           "1", "--out", path("msw"), "--quiet"});
+  ASSERT_EQ(w.code, 0) << w.err;
+  EXPECT_EQ(fs::file_size(path("msw/multicam_0001_flow.flo")), 12u + 640u * 480u * 8u);
+  EXPECT_TRUE(fs::exists(path("msw/multicam_0001_moved.png")));
+  EXPECT_TRUE(fs::exists(path("msw/multicam_0000_displacement.tiff")));
+  EXPECT_TRUE(fs::exists(path("msw/motion.yaml")));
 }
 
 TEST_F(SynthScene, BadOptionsFailWithOneLineAndNoOutput) {

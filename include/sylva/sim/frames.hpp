@@ -99,13 +99,16 @@ struct SimulationResult {
 };
 
 // Called once per frame after the camera and lidar files of that frame are written (other
-// sensors' writers, progress output). `scene` is the frame's scene (wind-displaced).
+// sensors' writers, progress output). `scene` is the frame's scene (wind-displaced); `animator`
+// gives other sensors their motion truth (renderMotionTruth), frame k + 1's poses come from
+// rigPoses(scene, params, k + 1).
 struct FrameContext {
   int frame = 0;
   double timeS = 0;
   const Scene& scene;
   const RigPoses& poses;
   const synth::BandTable& table;
+  const WindAnimator& animator;
 };
 using FrameHook = std::function<void(const FrameContext&)>;
 
