@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -339,6 +340,23 @@ TEST(Motion, WriteFramesWritesMotionTruthAndAReadableManifest) {
   float magic = 0;
   flo.read(reinterpret_cast<char*>(&magic), 4);
   EXPECT_EQ(magic, 202021.25f);
+  // On a preset: every pixel the wind moved shows vegetation; rigid classes never move.
+  const cv::Mat moved = cv::imread((dir / "camera_0002_moved.png").string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat cls = cv::imread((dir / "camera_0002_class.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(moved.size(), cv::Size(96, 72));
+  ASSERT_EQ(cls.size(), moved.size());
+  int movedVeg = 0, veg = 0;
+  for (int y = 0; y < cls.rows; ++y)
+    for (int x = 0; x < cls.cols; ++x) {
+      const bool isVeg = isVegetationClass(static_cast<SimClass>(cls.at<std::uint8_t>(y, x)));
+      veg += isVeg ? 1 : 0;
+      if (moved.at<std::uint8_t>(y, x) == 0) continue;
+      EXPECT_TRUE(isVeg) << "moved pixel of class " << int(cls.at<std::uint8_t>(y, x)) << " at " << x << "," << y;
+      ++movedVeg;
+    }
+  EXPECT_GT(movedVeg, veg / 20) << "the blower moves little of the visible vegetation";
+  const cv::Mat movedBefore = cv::imread((dir / "camera_0000_moved.png").string(), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(cv::countNonZero(movedBefore), 0);  // frame 0 -> 1: the blower starts at frame 1
   const io::Dataset ds = io::openDataset("synthetic:" + dir.string());
   EXPECT_EQ(ds.items.size(), 3u);
   // The robot must halt while blowing.
