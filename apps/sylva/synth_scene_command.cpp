@@ -260,7 +260,14 @@ void registerSynthSceneCommand(CLI::App& synth, Context& ctx) {
       "  sylva synth scene --preset off-road-tall-grass --sensors camera --frames 30 --wind 10 --out blow\n"
       "  sylva synth scene --yaml my_scene.yaml --sensors lidar --lidar os1-64 --out scans\n"
       "  sylva detect vegetation --dataset synthetic:DIR --index ndvi --threshold otsu --out OUT");
-  cmd->callback([o, &ctx] { runScene(*o, ctx); });
+  CLI::App* parent = &synth;
+  cmd->callback([o, parent, &ctx] {
+    // `sylva synth --count 3 scene ...`: options of synth v1 before `scene` would be ignored.
+    for (const CLI::Option* opt : parent->get_options())
+      if (opt->count() > 0 && opt->get_name() != "--help")
+        throw Error(opt->get_name(), "is an option of 'sylva synth' (2D scenes), not of 'sylva synth scene'");
+    runScene(*o, ctx);
+  });
 }
 
 }  // namespace sylva::cli

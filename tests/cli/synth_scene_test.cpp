@@ -105,6 +105,12 @@ TEST_F(SynthScene, BadOptionsFailWithOneLineAndNoOutput) {
     EXPECT_NE(r.errorLines()[0].find(c.option), std::string::npos) << r.errorLines()[0];
     EXPECT_FALSE(fs::exists(out)) << c.option << ": partial output left behind";
   }
+  // synth v1's options before the word `scene` are refused too.
+  const CliResult v1 = run({"synth", "--count", "2", "scene", "--out", path("v1")});
+  EXPECT_NE(v1.code, 0);
+  ASSERT_EQ(v1.errorLines().size(), 1u) << v1.err;
+  EXPECT_NE(v1.errorLines()[0].find("--count"), std::string::npos) << v1.errorLines()[0];
+  EXPECT_FALSE(fs::exists(path("v1")));
   // Bad YAML content names the file and the field.
   std::ofstream(path("scene.yaml")) << "name: x\ntrees: {count: -3}\n";
   const CliResult y = run({"synth", "scene", "--yaml", path("scene.yaml"), "--out", path("y")});
