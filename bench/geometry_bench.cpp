@@ -1,7 +1,9 @@
-// Geometry feature throughput: sylva's multi-scale voxel-grid eigen-features against a
-// straightforward nanoflann + Eigen reference (KD-tree radius search at the largest radius per
-// point, one Eigen covariance + SelfAdjointEigenSolver per scale), measured in the same process,
-// at 1 and 2 TBB threads; plus organised-grid window features on a 64 x 2048 Ouster scan.
+// Geometry feature throughput: sylva's multi-scale voxel-grid eigen-features against the
+// straightforward nanoflann + Eigen reference of sylva/features/geometry_reference.hpp (one
+// KD-tree radius search per point and scale, two-pass Eigen covariance, iterative
+// SelfAdjointEigenSolver) and against a less naive variant that shares one search at the largest
+// radius between the scales, measured in the same process at 1 and 2 TBB threads; plus
+// organised-grid window features on a 64 x 2048 Ouster scan against a per-window Eigen reference.
 //
 // Data: ../shared/data/oakland/oakland_part3_an.xyz_label_conf (100k points) and
 // ../shared/data/rellis3d-example/000104.bin; synthetic stand-ins when missing (the source is
@@ -28,6 +30,7 @@
 
 #include "sylva/core/point_cloud.hpp"
 #include "sylva/features/geometry.hpp"
+#include "sylva/features/geometry_reference.hpp"
 #include "sylva/features/geometry_region.hpp"
 
 namespace {
@@ -148,10 +151,11 @@ struct CloudAdaptor {
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>, CloudAdaptor, 3,
                                                  std::uint32_t>;
 
-// Per point: radius search at the largest radius (sorted by distance), then for every scale the
-// covariance of the neighbours inside that radius and an iterative Eigen solve. Output: the three
-// eigenvalues per point and scale (enough to keep the work from being optimised away).
-std::vector<float> referenceFeatures(const sylva::PointCloud& cloud, const std::vector<float>& radii) {
+// The shared-query variant: per point one radius search at the largest radius (sorted by
+// distance), then for every scale the covariance of the neighbours inside that radius and an
+// iterative Eigen solve. Output: the three eigenvalues per point and scale (enough to keep the work
+// from being optimised away).
+std::vector<float> sharedQueryFeatures(const sylva::PointCloud& cloud, const std::vector<float>& radii) {
   CloudAdaptor ad{&cloud};
   Tree tree(3, ad, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   tree.buildIndex();
@@ -211,7 +215,20 @@ void BM_Radius3Scale_NanoflannEigen(benchmark::State& state) {
   tbb::task_arena arena(static_cast<int>(state.range(0)));
   for (auto _ : state) {
     arena.execute([&] {
-      auto r = referenceFeatures(c, kRadii);
+      auto r = sylva::features::computeEigenFeaturesReference(c, kRadii, 3, {false});
+      benchmark::DoNotOptimize(r.data());
+    });
+  }
+  state.counters["Mpoints/s"] = benchmark::Counter(double(c.size()) * state.iterations() / 1e6,
+                                                   benchmark::Counter::kIsRate);
+}
+
+void BM_Radius3Scale_NanoflannEigenSharedQuery(benchmark::State& state) {
+  const auto& c = oakland().cloud;
+  tbb::task_arena arena(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    arena.execute([&] {
+      auto r = sharedQueryFeatures(c, kRadii);
       benchmark::DoNotOptimize(r.data());
     });
   }
@@ -232,6 +249,17 @@ void gridCase(benchmark::State& state, const sylva::features::GridWindow& w) {
                                                    benchmark::Counter::kIsRate);
 }
 void BM_GridWindow3x5_RunningSums(benchmark::State& state) { gridCase(state, {1, 2, 0.0f, true}); }
+void BM_GridWindow3x5_EigenReference(benchmark::State& state) {
+  const auto& c = ouster().cloud;
+  tbb::task_arena arena(static_cast<int>(state.range(0)));
+  for (auto _ : state)
+    arena.execute([&] {
+      auto r = sylva::features::computeGridFeaturesReference(c, {1, 2, 0.0f, true}, {false});
+      benchmark::DoNotOptimize(r.lambda0.data());
+    });
+  state.counters["Mpoints/s"] = benchmark::Counter(double(c.size()) * state.iterations() / 1e6,
+                                                   benchmark::Counter::kIsRate);
+}
 void BM_GridWindow3x5_MaxDistance(benchmark::State& state) { gridCase(state, {1, 2, 0.5f, true}); }
 
 // Block "segments" of 8 rings x 32 columns stand in for a graph segmentation (the segmentation
@@ -272,7 +300,9 @@ void BM_NdvierAndPlaneFits(benchmark::State& state) {
 // machine — both are reported, and the closing table gives points/s for each.
 BENCHMARK(BM_Radius3Scale_Sylva)->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Radius3Scale_NanoflannEigen)->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Radius3Scale_NanoflannEigenSharedQuery)->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GridWindow3x5_RunningSums)->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GridWindow3x5_EigenReference)->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GridWindow3x5_MaxDistance)->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_GridWindow3x5_SameSegment)->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_NdvierAndPlaneFits)->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
@@ -301,17 +331,20 @@ class RatioReporter : public benchmark::ConsoleReporter {
     std::printf("\n3-scale radius (0.3/0.5/0.8 m) eigen-features, %s:\n", oakland().source.c_str());
     for (const char* t : {"1", "2"}) {
       const std::string ours = std::string("BM_Radius3Scale_Sylva/") + t;
-      const std::string ref = std::string("BM_Radius3Scale_NanoflannEigen/") + t;
-      const auto a = find(seconds_, ours), b = find(seconds_, ref);
-      const auto ac = find(cpu_, ours), bc = find(cpu_, ref);
-      if (a <= 0 || b <= 0) continue;
       const double n = double(oakland().cloud.size());
-      std::printf("  threads %s: wall: sylva %.3f M points/s, nanoflann+Eigen %.3f M points/s, ratio %.2fx\n"
-                  "             per CPU-second: sylva %.3f M points, nanoflann+Eigen %.3f M points, ratio %.2fx\n",
-                  t, n / a / 1e3, n / b / 1e3, b / a, n / ac / 1e3, n / bc / 1e3, bc / ac);
+      const auto a = find(seconds_, ours), ac = find(cpu_, ours);
+      if (a <= 0) continue;
+      std::printf("  threads %s: sylva wall %.3f M points/s, per CPU-second %.3f M points\n", t, n / a / 1e3,
+                  n / ac / 1e3);
+      for (const char* ref : {"BM_Radius3Scale_NanoflannEigen/", "BM_Radius3Scale_NanoflannEigenSharedQuery/"}) {
+        const auto b = find(seconds_, std::string(ref) + t), bc = find(cpu_, std::string(ref) + t);
+        if (b > 0)
+          std::printf("    vs %s: wall %.3f M points/s (ratio %.2fx), per CPU-second %.3f M points (ratio %.2fx)\n",
+                      ref, n / b / 1e3, b / a, n / bc / 1e3, bc / ac);
+      }
     }
     std::printf("grid-window features, %s:\n", ouster().source.c_str());
-    for (const char* v : {"BM_GridWindow3x5_RunningSums", "BM_GridWindow3x5_MaxDistance", "BM_GridWindow3x5_SameSegment",
+    for (const char* v : {"BM_GridWindow3x5_RunningSums", "BM_GridWindow3x5_EigenReference", "BM_GridWindow3x5_MaxDistance", "BM_GridWindow3x5_SameSegment",
                           "BM_NdvierAndPlaneFits"})
       for (const char* t : {"1", "2"}) {
         const auto a = find(seconds_, std::string(v) + "/" + t), ac = find(cpu_, std::string(v) + "/" + t);
@@ -344,6 +377,15 @@ int main(int argc, char** argv) {
       for (int v : f[s].neighbours) sum += v;
       std::printf("  r = %.1f m: mean %.1f neighbours, %zu points with < 3\n", kRadii[s],
                   sum / double(f[s].size()), f[s].insufficient);
+    }
+    // Accuracy against the reference on the same cloud (eigenvalues relative to lambda0).
+    const auto ref = sylva::features::computeEigenFeaturesReference(oakland().cloud, kRadii, 3, {false});
+    for (std::size_t s = 0; s < kRadii.size(); ++s) {
+      const auto a = sylva::features::compareFeatures(f[s], ref[s]);
+      std::printf("  r = %.1f m vs reference: max |dl|/l0 %.2e, max |dl|/l %.2e, normalised %.2e, "
+                  "count mismatches %zu, NaN mismatches %zu\n",
+                  kRadii[s], a.maxEigenDiffOfLambda0, a.maxEigenRelative, a.maxNormalisedDiff, a.countMismatch,
+                  a.nanMismatch);
     }
   }
   RatioReporter reporter;

@@ -3,6 +3,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -74,6 +75,60 @@ inline bool finitePoint(float x, float y, float z) noexcept {
   return std::isfinite(x) && std::isfinite(y) && std::isfinite(z);
 }
 
+// ---- radius kernel (geometry_radius_kernel.cpp) -----------------------------------------------
+// The candidates of one voxel cell's query points, gathered once per cell into contiguous arrays:
+// original float coordinates (distances are computed from these, exactly as the contract states),
+// optional segment ids, and per candidate the double record (dx, dy, dz, 1) of its offset from a
+// reference point of the cell. Offsets of float coordinates are exact in double and so are their
+// pairwise products, so the moment sums built from the records are exact or nearly so whatever
+// their order. Spans are the grid's point runs with their y/z slabs (for per-query culling).
+struct BlockSpan {
+  std::uint32_t begin, end;
+  float ylo, yhi, zlo, zhi;
+};
+struct BlockView {
+  const float* x;
+  const float* y;
+  const float* z;
+  const std::int32_t* seg;  // null without a segment filter
+  const double* rec;        // 4 doubles per candidate
+  const BlockSpan* spans;
+  int spanCount;
+  std::uint32_t size;  // candidates; arrays are readable (padded) up to size + 8
+};
+// Ring lists of one query: list s holds block indices with r[s-1] < d <= r[s].
+struct QueryScratch {
+  std::vector<std::uint32_t> lists;
+  std::uint32_t cap = 0;
+  void fit(std::uint32_t candidates, int scales) {
+    if (candidates + 16 > cap) cap = std::max(2 * cap, candidates + 16);
+    if (lists.size() < static_cast<std::size_t>(scales) * cap) lists.resize(static_cast<std::size_t>(scales) * cap);
+  }
+};
+// Per ring, 16 doubles: (Sx, Sy, Sz, n), (Sxx, Sxy, Sxz, Sx), (Sxy, Syy, Syz, Sy), (Sxz, Syz, Szz, Sz)
+// about the block's reference point.
+inline constexpr int kAccDoubles = 16;
+using QueryKernel = void (*)(const BlockView& b, float qx, float qy, float qz, std::int32_t qseg,
+                             bool filter, const float* r2Ascending, int scales, QueryScratch& scratch,
+                             double* acc);
+// The AVX2 + FMA kernel when the CPU has it, the portable one otherwise (chosen once).
+QueryKernel queryKernel();
+QueryKernel portableQueryKernel();
+inline Moments momentsOf(const double* a) {
+  Moments m;
+  m.n = a[3];
+  m.sx = a[0];
+  m.sy = a[1];
+  m.sz = a[2];
+  m.sxx = a[4];
+  m.sxy = a[5];
+  m.sxz = a[6];
+  m.syy = a[9];
+  m.syz = a[10];
+  m.szz = a[14];
+  return m;
+}
+
 // Per-point usability: valid flag set and all coordinates finite.
 std::vector<std::uint8_t> usablePoints(const PointCloud& cloud);
 
@@ -90,7 +145,8 @@ void tallyStatus(EigenFeatureSet& out, const std::vector<std::uint8_t>& status);
 void radiusFeatures(const PointCloud& cloud, const std::vector<std::uint8_t>& usable,
                     const std::vector<float>& radiiAscending, int minPoints,
                     const std::vector<std::int32_t>& segment,
-                    std::vector<EigenFeatureSet*>& outs, std::vector<std::uint8_t>& statusOfScale);
+                    std::vector<EigenFeatureSet*>& outs, std::vector<std::uint8_t>& statusOfScale,
+                    bool portableKernel = false);
 void knnFeatures(const PointCloud& cloud, const std::vector<std::uint8_t>& usable, int k,
                  const std::vector<std::int32_t>& segment, EigenFeatureSet& out,
                  std::vector<std::uint8_t>& status);

@@ -243,7 +243,7 @@ EigenFeatureSet runBase(const PointCloud& cloud, const BaseNeighbourhood& base,
             r = nb.r;
           }
           std::vector<EigenFeatureSet*> outs{&out};
-          detail::radiusFeatures(cloud, usable, {r}, minPoints, segment, outs, status);
+          detail::radiusFeatures(cloud, usable, {r}, minPoints, segment, outs, status, opt.portableKernel);
         }
       },
       base);
@@ -292,7 +292,7 @@ std::vector<EigenFeatureSet> computeEigenFeaturesMultiScale(const PointCloud& cl
     outs.push_back(&result[i]);
   }
   std::vector<std::uint8_t> status(radii.size() * cloud.size(), detail::kOk);
-  detail::radiusFeatures(cloud, usable, ascending, minPoints, {}, outs, status);
+  detail::radiusFeatures(cloud, usable, ascending, minPoints, {}, outs, status, options.portableKernel);
   const std::size_t n = cloud.size();
   for (std::size_t s = 0; s < outs.size(); ++s)
     detail::tallyStatus(*outs[s], std::vector<std::uint8_t>(status.begin() + static_cast<std::ptrdiff_t>(s * n),

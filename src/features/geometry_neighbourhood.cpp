@@ -7,6 +7,9 @@
 // (iy, iz) row are one contiguous run of points. A query is therefore at most 25 linear scans
 // over sorted, cache-resident float arrays (found once per cell, shared by its points; a point
 // skips runs whose y/z slab lies beyond r) — no tree descent, no result-list allocation, no sort.
+// The runs' candidates are gathered once per cell into a block (coordinates + double moment
+// records, geometry_detail.hpp) that every query point of the cell scans with the SIMD kernel of
+// geometry_radius_kernel.cpp.
 #include <nanoflann.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -89,6 +92,15 @@ class VoxelGrid {
       }
     }
     cellStart_.push_back(static_cast<std::uint32_t>(count));
+    // Row table: rowStart_[iy + ny*iz] = first cell of that (y, z) row (cells are sorted by key,
+    // so rows are contiguous). Replaces two binary searches over all cells per run with a lookup
+    // plus a search inside one row; skipped (binary search fallback) for huge sparse grids.
+    const std::uint64_t rows = static_cast<std::uint64_t>(dim_[1]) * static_cast<std::uint64_t>(dim_[2]);
+    if (rows <= (std::uint64_t(1) << 22) && rows <= 8 * cellKey_.size() + 1024) {
+      rowStart_.assign(rows + 1, 0);
+      for (std::uint64_t key : cellKey_) ++rowStart_[key / static_cast<std::uint64_t>(dim_[0]) + 1];
+      for (std::size_t r = 1; r < rowStart_.size(); ++r) rowStart_[r] += rowStart_[r - 1];
+    }
   }
 
   std::size_t cells() const noexcept { return cellKey_.size(); }
@@ -115,9 +127,15 @@ class VoxelGrid {
       if (z < 0 || z >= dim_[2]) continue;
       for (std::int64_t y = iy - kSpan; y <= iy + kSpan; ++y) {
         if (y < 0 || y >= dim_[1]) continue;
-        const std::uint64_t base = static_cast<std::uint64_t>(dim_[0] * (y + dim_[1] * z));
-        const auto lo = std::lower_bound(cellKey_.begin(), cellKey_.end(), base + static_cast<std::uint64_t>(x0));
-        const auto hi = std::upper_bound(lo, cellKey_.end(), base + static_cast<std::uint64_t>(x1));
+        const std::uint64_t row = static_cast<std::uint64_t>(y + dim_[1] * z);
+        const std::uint64_t base = static_cast<std::uint64_t>(dim_[0]) * row;
+        auto first = cellKey_.begin(), last = cellKey_.end();
+        if (!rowStart_.empty()) {
+          first = cellKey_.begin() + rowStart_[row];
+          last = cellKey_.begin() + rowStart_[row + 1];
+        }
+        const auto lo = std::lower_bound(first, last, base + static_cast<std::uint64_t>(x0));
+        const auto hi = std::upper_bound(lo, last, base + static_cast<std::uint64_t>(x1));
         if (lo == hi) continue;
         Run& r = out[k++];
         r.first = cellStart_[static_cast<std::size_t>(lo - cellKey_.begin())];
@@ -144,100 +162,65 @@ class VoxelGrid {
   std::int64_t dim_[3] = {1, 1, 1};
   std::vector<std::uint64_t> cellKey_;
   std::vector<std::uint32_t> cellStart_;
+  std::vector<std::uint32_t> rowStart_;  // empty: no row table
   std::vector<std::uint32_t> order_;
   std::vector<float> xs_, ys_, zs_;
   std::vector<std::int32_t> seg_;
 };
 
-// Whether a run's y/z slab can hold a point within sqrt(r2) of (qy, qz).
-inline bool runReachable(const Run& r, float qy, float qz, float r2) {
-  const float gy = std::max({0.0f, r.ylo - qy, qy - r.yhi});
-  const float gz = std::max({0.0f, r.zlo - qz, qz - r.zhi});
-  return gy * gy + gz * gz <= r2;
-}
 
-// Per-thread scratch: squared distances and hit positions of one run.
-struct Scratch {
-  std::vector<float> d2;
-  std::vector<std::uint32_t> inner, ring;
-  void fit(std::size_t n) {
-    if (d2.size() < n) {
-      d2.resize(std::max(n, 2 * d2.size()));
-      inner.resize(d2.size());
-      ring.resize(d2.size());
-    }
+// One cell's candidates (BlockView in geometry_detail.hpp), rebuilt per cell into reused buffers.
+struct Block {
+  std::vector<float> x, y, z;
+  std::vector<std::int32_t> seg;
+  std::vector<double> rec;
+  std::vector<BlockSpan> spans;
+  std::uint32_t size = 0;
+
+  BlockView view() const {
+    return {x.data(), y.data(), z.data(), seg.empty() ? nullptr : seg.data(), rec.data(),
+            spans.data(), static_cast<int>(spans.size()), size};
   }
 };
 
-inline void sumInto(Moments& acc, const std::uint32_t* list, std::uint32_t count, const float* rx,
-                    const float* ry, const float* rz, float qx, float qy, float qz) {
-  Moments m;  // register-resident; summing into acc directly would round-trip memory per point
-  for (std::uint32_t h = 0; h < count; ++h) {
-    const std::uint32_t j = list[h];
-    m.add(rx[j] - qx, ry[j] - qy, rz[j] - qz);
+void buildBlock(const VoxelGrid& g, std::size_t c, const std::array<Run, kRuns>& runs, int runCount,
+                bool filter, Block& b) {
+  std::uint32_t total = 0;
+  for (int k = 0; k < runCount; ++k) total += runs[k].last - runs[k].first;
+  const std::size_t padded = static_cast<std::size_t>(total) + 8;  // vector loads may run 7 past
+  if (b.x.size() < padded) {
+    const std::size_t cap = std::max(padded, 2 * b.x.size());
+    b.x.resize(cap);
+    b.y.resize(cap);
+    b.z.resize(cap);
+    b.rec.resize(4 * cap);
+    if (filter) b.seg.resize(cap);
   }
-  acc.add(m);
-}
-
-// One query point against the runs of its cell. ring[s] receives the moments of the neighbours
-// with r[s-1] < d <= r[s] (ring[0]: d <= r[0]); the caller prefix-sums rings into scales. Per
-// run: squared distances first (a vectorisable loop); then a branch-free compaction of the
-// positions within the largest radius (acceptance is ~1/3: a branch would mispredict
-// constantly), split level by level into the next smaller sphere and the ring outside it, each
-// ring summed once — every neighbour is accumulated exactly once whatever the number of scales.
-// kFilter keeps only the query's segment.
-template <bool kFilter>
-void accumulate(const VoxelGrid& g, const std::array<Run, kRuns>& runs, int runCount,
-                std::uint32_t q, const float* r2, int scales, Moments* ring, Scratch& scratch) {
-  const float* xs = g.xs();
-  const float* ys = g.ys();
-  const float* zs = g.zs();
-  const std::int32_t* seg = g.seg();
-  const float qx = xs[q], qy = ys[q], qz = zs[q];
-  const float r2max = r2[scales - 1];
-  std::int32_t qs = 0;
-  if constexpr (kFilter) qs = seg[q];
+  if (filter && b.seg.size() < b.x.size()) b.seg.resize(b.x.size());
+  b.spans.clear();
+  b.size = total;
+  // Reference: the cell's first point. Offsets of floats from a float are exact in double.
+  const std::uint32_t r0 = g.begin(c);
+  const double rx = g.xs()[r0], ry = g.ys()[r0], rz = g.zs()[r0];
+  std::uint32_t at = 0;
   for (int k = 0; k < runCount; ++k) {
     const Run& run = runs[k];
-    if (!runReachable(run, qy, qz, r2max)) continue;
     const std::uint32_t len = run.last - run.first;
-    scratch.fit(len);
-    float* d2 = scratch.d2.data();
-    const float* rx = xs + run.first;
-    const float* ry = ys + run.first;
-    const float* rz = zs + run.first;
+    std::copy_n(g.xs() + run.first, len, b.x.data() + at);
+    std::copy_n(g.ys() + run.first, len, b.y.data() + at);
+    std::copy_n(g.zs() + run.first, len, b.z.data() + at);
+    if (filter) std::copy_n(g.seg() + run.first, len, b.seg.data() + at);
+    double* rec = b.rec.data() + 4 * static_cast<std::size_t>(at);
     for (std::uint32_t j = 0; j < len; ++j) {
-      const float dx = rx[j] - qx, dy = ry[j] - qy, dz = rz[j] - qz;
-      d2[j] = dx * dx + dy * dy + dz * dz;
+      rec[4 * j] = double(b.x[at + j]) - rx;
+      rec[4 * j + 1] = double(b.y[at + j]) - ry;
+      rec[4 * j + 2] = double(b.z[at + j]) - rz;
+      rec[4 * j + 3] = 1.0;
     }
-    if constexpr (kFilter) {
-      // Other segments never count: push their distance beyond every radius once.
-      const std::int32_t* rs = seg + run.first;
-      for (std::uint32_t j = 0; j < len; ++j) d2[j] = rs[j] == qs ? d2[j] : 2.0f * r2max + 1.0f;
-    }
-    std::uint32_t* in = scratch.inner.data();
-    std::uint32_t* out = scratch.ring.data();
-    std::uint32_t count = 0;
-    for (std::uint32_t j = 0; j < len; ++j) {
-      in[count] = j;
-      count += d2[j] <= r2max ? 1u : 0u;
-    }
-    for (int s = scales - 1; s > 0; --s) {
-      const float lim = r2[s - 1];
-      std::uint32_t a = 0, b = 0;
-      for (std::uint32_t h = 0; h < count; ++h) {
-        const std::uint32_t j = in[h];
-        const bool inside = d2[j] <= lim;
-        in[a] = j;  // in-place: a <= h, so unread entries are never overwritten
-        out[b] = j;
-        a += inside ? 1u : 0u;
-        b += inside ? 0u : 1u;
-      }
-      sumInto(ring[s], out, b, rx, ry, rz, qx, qy, qz);
-      count = a;
-    }
-    sumInto(ring[0], in, count, rx, ry, rz, qx, qy, qz);
+    b.spans.push_back({at, at + len, run.ylo, run.yhi, run.zlo, run.zhi});
+    at += len;
   }
+  for (std::uint32_t j = total; j < total + 8; ++j) b.x[j] = b.y[j] = b.z[j] = 0.0f;
 }
 
 }  // namespace
@@ -245,7 +228,8 @@ void accumulate(const VoxelGrid& g, const std::array<Run, kRuns>& runs, int runC
 void radiusFeatures(const PointCloud& cloud, const std::vector<std::uint8_t>& usable,
                     const std::vector<float>& radiiAscending, int minPoints,
                     const std::vector<std::int32_t>& segment,
-                    std::vector<EigenFeatureSet*>& outs, std::vector<std::uint8_t>& status) {
+                    std::vector<EigenFeatureSet*>& outs, std::vector<std::uint8_t>& status,
+                    bool portableKernel) {
   const std::size_t n = cloud.size();
   const int scales = static_cast<int>(radiiAscending.size());
   for (std::size_t i = 0; i < n; ++i) {
@@ -259,26 +243,31 @@ void radiusFeatures(const PointCloud& cloud, const std::vector<std::uint8_t>& us
   std::vector<float> r2(radiiAscending.size());
   for (std::size_t s = 0; s < r2.size(); ++s) r2[s] = radiiAscending[s] * radiiAscending[s];
   const bool filter = !segment.empty();
+  const QueryKernel kernel = portableKernel ? portableQueryKernel() : queryKernel();
 
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, grid.cells(), 32), [&](const auto& range) {
-    std::vector<Moments> acc(static_cast<std::size_t>(scales));
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, grid.cells(), 16), [&](const auto& range) {
     std::array<Run, kRuns> runs{};
-    Scratch scratch;
+    Block block;
+    QueryScratch scratch;
+    std::vector<double> acc(static_cast<std::size_t>(scales) * kAccDoubles);
     for (std::size_t c = range.begin(); c != range.end(); ++c) {
       const int runCount = grid.runs(c, runs);
+      buildBlock(grid, c, runs, runCount, filter, block);
+      const BlockView view = block.view();
+      scratch.fit(block.size, scales);
       for (std::uint32_t q = grid.begin(c); q < grid.end(c); ++q) {
-        std::fill(acc.begin(), acc.end(), Moments{});
-        if (filter && grid.seg()[q] < 0) {
-          // No segment: no neighbours by definition (not even itself).
-        } else if (filter) {
-          accumulate<true>(grid, runs, runCount, q, r2.data(), scales, acc.data(), scratch);
-        } else {
-          accumulate<false>(grid, runs, runCount, q, r2.data(), scales, acc.data(), scratch);
-        }
+        std::fill(acc.begin(), acc.end(), 0.0);
+        const std::int32_t qs = filter ? grid.seg()[q] : 0;
+        // A point without a segment has no neighbours by definition (not even itself).
+        if (!filter || qs >= 0)
+          kernel(view, grid.xs()[q], grid.ys()[q], grid.zs()[q], qs, filter, r2.data(), scales,
+                 scratch, acc.data());
         const std::uint32_t i = grid.original(q);
         for (int s = 0; s < scales; ++s) {
-          if (s > 0) acc[s].add(acc[s - 1]);  // rings -> spheres
-          status[s * n + i] = storeFromMoments(*outs[s], i, acc[s], minPoints);
+          double* a = acc.data() + static_cast<std::size_t>(s) * kAccDoubles;
+          if (s > 0)  // rings -> spheres
+            for (int k = 0; k < kAccDoubles; ++k) a[k] += a[k - kAccDoubles];
+          status[s * n + i] = storeFromMoments(*outs[s], i, momentsOf(a), minPoints);
         }
       }
     }

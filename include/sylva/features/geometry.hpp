@@ -6,7 +6,8 @@
 //   EigenFeatureSet::invalid).
 // - Covariance (eq. 8.4): Cov = 1/M sum (p - mean)(p - mean)^T over the M neighbours of a point,
 //   the point itself included (population normalisation 1/M, not 1/(M-1)). Sums are accumulated
-//   in double precision, centred on the query point, so far-from-origin clouds lose no accuracy.
+//   in double precision, centred on a point near the query (the query itself, or for radius
+//   queries the first point of its voxel cell), so far-from-origin clouds lose no accuracy.
 // - Eigenvalues: lambda0 >= lambda1 >= lambda2 >= 0, the RAW eigenvalues of Cov (units m^2), not
 //   their square roots. e0, e1, e2 are the matching unit eigenvectors (sign: z >= 0, then y >= 0,
 //   then x >= 0, so results are reproducible). The 3x3 solver is closed form (eigenSymmetric3).
@@ -26,6 +27,9 @@
 //   Radius-type queries use a voxel grid (cell = radius), exact (not approximate) and inclusive
 //   (|p - q|^2 <= r^2 computed in float as dx*dx + dy*dy + dz*dz). Knn uses a nanoflann KD-tree;
 //   ties at the k-th distance are broken by nanoflann's order.
+//   The radius inner loop has an AVX2 + FMA version chosen at run time (same float distances, so
+//   the same neighbour sets as the portable loop; GeometryOptions::portableKernel forces the latter).
+//   sylva/features/geometry_reference.hpp holds the straightforward nanoflann + Eigen versions.
 // - Threads: TBB over blocks of points; every point's result is computed by one deterministic
 //   sequence of operations, so results are bit-identical for any thread count.
 // - Complexity: radius queries O(N * density * r^3); multi-scale costs one query at the largest
@@ -143,6 +147,9 @@ struct EigenFeatureSet {
 
 struct GeometryOptions {
   bool withVectors = true;  // store normal and principal direction (6 floats per point)
+  // Radius-type neighbourhoods pick an AVX2 + FMA inner loop at run time when the CPU has it;
+  // true forces the portable scalar loop (tests compare the two; same neighbour sets).
+  bool portableKernel = false;
 };
 
 // Features of every point with one neighbourhood. Throws sylva::Error on an invalid
