@@ -34,5 +34,6 @@ CLI::App* benchGroup(CLI::App& app);
 
 void registerFeaturesCommand(CLI::App& app, Context& ctx);
 void registerBenchTextureCommand(CLI::App& app, Context& ctx);
+void registerBenchFeaturesCommand(CLI::App& app, Context& ctx);
 
 }  // namespace sylva::cli

@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   sylva::cli::registerBenchCommand(app, ctx);
   sylva::cli::registerFeaturesCommand(app, ctx);
   sylva::cli::registerBenchTextureCommand(app, ctx);
+  sylva::cli::registerBenchFeaturesCommand(app, ctx);
   app.require_subcommand(1);
 
   try {
