@@ -13,6 +13,7 @@
 #include <nanoflann.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <array>
@@ -73,7 +74,9 @@ class VoxelGrid {
     keyed.reserve(count);
     for (std::size_t i = 0; i < n; ++i)
       if (usable[i]) keyed.emplace_back(keyOf(cloud.x[i], cloud.y[i], cloud.z[i]), static_cast<std::uint32_t>(i));
-    std::sort(keyed.begin(), keyed.end());
+    // (key, index) pairs are unique, so the parallel sort's result is one total order: the same
+    // for any thread count.
+    tbb::parallel_sort(keyed.begin(), keyed.end());
     order_.resize(count);
     xs_.resize(count);
     ys_.resize(count);
