@@ -1,4 +1,5 @@
-// sylva detect vegetation --method index: threshold a vegetation index over a dataset or files.
+// sylva detect vegetation --method index|SPEC: run a vegetation detector (an index threshold, the
+// seed rule, the spreading detector; vegetation/detector.hpp) over a dataset or files.
 #include <cstdio>
 #include <memory>
 
@@ -21,9 +22,11 @@ struct DetectOptions {
   std::vector<std::string> inputs;
   std::string layout;
   std::string out;
+  bool debugImages = false;
   spectral::IndexParams indexParams;
   CLI::Option* tauOpt = nullptr;
   CLI::Option* etaOpt = nullptr;
+  std::vector<CLI::Option*> indexOnly;  // --index, --threshold, --seed, --tau, --eta
 };
 
 vegetation::IndexDetectorParams detectorParams(const DetectOptions& o) {
@@ -56,11 +59,29 @@ vegetation::IndexDetectorParams detectorParams(const DetectOptions& o) {
   return p;
 }
 
+// `--method index` takes its index and threshold from --index / --threshold / --seed; any other
+// method is a spec of vegetation/detector.hpp, which says everything itself.
+std::unique_ptr<vegetation::Detector> makeMethod(const DetectOptions& o) {
+  if (o.method == "index") return vegetation::makeIndexDetector(detectorParams(o));
+  for (const CLI::Option* opt : o.indexOnly)
+    if (opt->count())
+      throw Error(opt->get_name(), "only applies with --method index (the spec '" + o.method +
+                                       "' sets the index and threshold itself)");
+  vegetation::DetectorConfig config;
+  config.indexParams = o.indexParams;
+  try {
+    return vegetation::makeDetector(o.method, config);
+  } catch (const Error& e) {
+    if (e.subject() == o.method) throw Error("--method", "'" + o.method + "': " + e.problem());
+    rethrowNamingOption(e);
+  }
+}
+
 void runDetect(const DetectOptions& o, Context& ctx) {
-  if (o.method != "index") throw Error("--method", "unknown method '" + o.method + "' (known: index)");
-  const vegetation::IndexDetectorParams params = detectorParams(o);
+  const std::unique_ptr<vegetation::Detector> detector = makeMethod(o);
   DetectRun run;
-  run.params = params;
+  run.detector = detector.get();
+  run.debugImages = o.debugImages;
   run.outDir = o.out;
   if (!o.dataset.empty()) {
     const io::Dataset ds = io::openDataset(o.dataset);
@@ -75,9 +96,9 @@ void runDetect(const DetectOptions& o, Context& ctx) {
     throw Error("--dataset", "give --dataset SPEC or --input FILE... --layout NAME");
   }
 
-  const DetectOutcome res = runIndexDetection(run, ctx);
-  std::printf("sylva detect: %zu of %zu item(s) written to %s", res.written, run.items.size(),
-              o.out.c_str());
+  const DetectOutcome res = runDetection(run, ctx);
+  std::printf("sylva detect: %s: %zu of %zu item(s) written to %s", detector->name().c_str(), res.written,
+              run.items.size(), o.out.c_str());
   if (res.failed) std::printf(" (%zu failed)", res.failed);
   std::printf("\n");
   if (res.truthItems > 0) std::printf("%s", res.report.formatTable(false).c_str());
@@ -91,11 +112,15 @@ void registerDetectCommand(CLI::App& app, Context& ctx) {
   detect->require_subcommand(1);
   CLI::App* veg = detect->add_subcommand(
       "vegetation",
-      "Find vegetation: threshold a vegetation index (fixed, Otsu, or the NDVI+MNDVI seed rule of §6.4)");
+      "Find vegetation: threshold a vegetation index (fixed, Otsu, or the NDVI+MNDVI seed rule of §6.4), or "
+      "any method spec");
   auto opts = std::make_shared<DetectOptions>();
 
-  veg->add_option("--method", opts->method, "Detection method (index)")->capture_default_str();
-  veg->add_option("--index", opts->index, "Vegetation index: " + knownIndices())->capture_default_str();
+  veg->add_option("--method", opts->method,
+                  "'index' (with --index/--threshold/--seed) or a method spec: " + vegetation::detectorSpecSummary())
+      ->capture_default_str();
+  CLI::Option* idx =
+      veg->add_option("--index", opts->index, "Vegetation index: " + knownIndices())->capture_default_str();
   CLI::Option* thr =
       veg->add_option("--threshold", opts->threshold,
                       "Fixed threshold (vegetation where index >= value; <= for cive) or 'otsu' for a "
@@ -108,7 +133,10 @@ void registerDetectCommand(CLI::App& app, Context& ctx) {
   opts->etaOpt = veg->add_option("--eta", opts->eta, "MNDVI threshold of the seed rule (eta_up, §6.4)")
                      ->capture_default_str();
   seed->excludes(thr);
+  opts->indexOnly = {idx, thr, seed, opts->tauOpt, opts->etaOpt};
   addIndexParamOptions(*veg, opts->indexParams);
+  veg->add_flag("--debug-images", opts->debugImages,
+                "Also write the method's intermediate products (<id>_<name>.png/.tiff, <id>_score.png)");
 
   CLI::Option* ds = veg->add_option("--dataset", opts->dataset,
                                     "Dataset spec: cwfid:DIR, csv:FILE (or FILE.csv), synthetic:DIR");
@@ -121,8 +149,13 @@ void registerDetectCommand(CLI::App& app, Context& ctx) {
 
   veg->footer(
       "Outputs in OUT: <id>_mask.png (0/255, 255 = vegetation), <id>_score.tiff (float32 index, NaN\n"
-      "where undefined), <id>_overlay.png (vegetation tinted green), report.json (inputs, parameters,\n"
-      "per-item thresholds, timings, version; metrics when the dataset has truth).\n"
+      "where undefined; methods with a score only), <id>_overlay.png (vegetation tinted green),\n"
+      "report.json (inputs, method, parameters, per-item thresholds, timings, version; metrics when the\n"
+      "dataset has truth). --debug-images adds the intermediate products: <id>_score.png (score\n"
+      "colour-mapped) and, for spreading, <id>_seed.png, <id>_vision.png, <id>_spectral.png (masks),\n"
+      "<id>_texture.tiff/.png (texture confidence).\n"
+      "Method specs: index:NAME (default threshold), index:NAME@T, index:NAME@otsu, index:vinorm@M/N,\n"
+      "seed, seed@TAU/ETA, spreading (docs/cli.md).\n"
       "A bad item prints one 'sylva: error: <file>: <problem>' line and is skipped; the exit code is\n"
       "then 2.\n\n"
       "Examples:\n"
@@ -130,6 +163,7 @@ void registerDetectCommand(CLI::App& app, Context& ctx) {
       "      --threshold 0.3 --out OUT\n"
       "  sylva detect vegetation --dataset cwfid:../shared/data/cwfid --threshold otsu --out OUT-otsu\n"
       "  sylva detect vegetation --dataset synthetic:scenes --seed --tau 0.429 --eta 0.961 --out OUT\n"
+      "  sylva detect vegetation --dataset synthetic:scenes --method index:mndvi@otsu --out OUT\n"
       "  sylva detect vegetation --input a_rgb.png a_nir.png --layout rgb+nir --index savi --out OUT");
   veg->callback([opts, &ctx] { runDetect(*opts, ctx); });
 }

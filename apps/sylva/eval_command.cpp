@@ -1,7 +1,10 @@
-// sylva eval vegetation: score predicted masks (<id>_mask.png) against a dataset's truth.
+// sylva eval vegetation: score predicted masks (<id>_mask.png, --pred) or run several methods side
+// by side (--methods) against a dataset's truth, per pixel or per superpixel (§6.5, Table 6.1).
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 
+#include "cli_util.hpp"
 #include "command.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/io/atomic_write.hpp"
@@ -14,21 +17,98 @@ namespace {
 struct EvalOptions {
   std::string dataset;
   std::string pred;
+  std::string methods;
+  std::string protocol;
   std::string out;
   bool summaryOnly = false;
+  spectral::IndexParams indexParams;
+  eval::SuperpixelProtocolParams superpixels;
 };
 
-void runEval(const EvalOptions& o, Context& ctx) {
+eval::Protocol protocolOf(const EvalOptions& o) {
+  if (o.protocol.empty()) return o.methods.empty() ? eval::Protocol::Pixel : eval::Protocol::Superpixel;
+  const auto p = eval::parseProtocol(o.protocol);
+  if (!p) throw Error("--protocol", "unknown protocol '" + o.protocol + "' (known: pixel, superpixel)");
+  return *p;
+}
+
+void validateSuperpixels(const eval::SuperpixelProtocolParams& p) {
+  try {
+    p.validate();
+  } catch (const Error& e) {
+    // "superpixel.k" -> "--sp-k": name the option the user typed.
+    const std::string field = e.subject().substr(e.subject().find('.') + 1);
+    const std::string option = field == "minSize" ? "--sp-min-size" : field == "k" ? "--sp-k"
+                               : field == "sigma" ? "--sp-sigma" : field == "connectivity" ? "--sp-connectivity"
+                                                                                           : e.subject();
+    throw Error(option, e.problem());
+  }
+}
+
+void runPredEval(const EvalOptions& o, eval::Protocol protocol, Context& ctx) {
   if (!std::filesystem::is_directory(o.pred)) throw Error(o.pred, "prediction folder not found");
   const io::Dataset ds = io::openDataset(o.dataset);
-  const std::filesystem::path out = o.out.empty() ? std::filesystem::path(o.pred) / "eval.json" : std::filesystem::path(o.out);
-  const EvalOutcome res = evaluatePredictions(ds, o.pred, ctx);
+  const std::filesystem::path out =
+      o.out.empty() ? std::filesystem::path(o.pred) / "eval.json" : std::filesystem::path(o.out);
+  const EvalOutcome res = evaluatePredictions(ds, o.pred, ctx, protocol, o.superpixels);
   io::writeJsonAtomic(out, res.json);
   std::printf("%s", res.report.formatTable(!o.summaryOnly).c_str());
+  if (protocol == eval::Protocol::Superpixel)
+    std::printf("(counts are superpixels)\n");
   std::printf("sylva eval: %zu of %zu item(s) evaluated", res.report.items().size(), ds.items.size());
   if (res.failed) std::printf(" (%zu failed)", res.failed);
   std::printf(", written to %s\n", out.string().c_str());
   std::fflush(stdout);
+}
+
+void runMethodsEval(const EvalOptions& o, eval::Protocol protocol, Context& ctx) {
+  if (o.out.empty()) throw Error("--out", "required with --methods (the eval.json to write)");
+  // The specs as typed, for the report and to tell a bad spec from a bad parameter.
+  std::vector<std::string> specs;
+  for (std::size_t pos = 0; pos <= o.methods.size();) {
+    const std::size_t comma = std::min(o.methods.find(',', pos), o.methods.size());
+    specs.push_back(o.methods.substr(pos, comma - pos));
+    pos = comma + 1;
+  }
+  vegetation::DetectorConfig config;
+  config.indexParams = o.indexParams;
+  std::vector<std::unique_ptr<vegetation::Detector>> detectors;
+  try {
+    detectors = vegetation::makeDetectors(o.methods, config);
+  } catch (const Error& e) {
+    if (e.subject() == "methods") throw Error("--methods", e.problem());
+    if (std::find(specs.begin(), specs.end(), e.subject()) != specs.end())
+      throw Error("--methods", "'" + e.subject() + "': " + e.problem());
+    rethrowNamingOption(e);
+  }
+  const io::Dataset ds = io::openDataset(o.dataset);
+  MethodsRun run;
+  run.dataset = &ds;
+  for (const auto& d : detectors) run.detectors.push_back(d.get());
+  run.specs = std::move(specs);
+  run.protocol = protocol;
+  run.superpixels = o.superpixels;
+  const MethodsOutcome res = evaluateMethods(run, ctx);
+  io::writeJsonAtomic(o.out, res.json);
+  std::printf("%s", res.table.c_str());
+  std::printf("sylva eval: %zu method(s) on %zu item(s) of %s, protocol %s", detectors.size(), ds.items.size(),
+              ds.spec.c_str(), std::string(eval::protocolName(protocol)).c_str());
+  if (res.failed) std::printf(" (%zu failure(s))", res.failed);
+  std::printf(", written to %s\n", o.out.c_str());
+  std::fflush(stdout);
+}
+
+void runEval(const EvalOptions& o, Context& ctx) {
+  const eval::Protocol protocol = protocolOf(o);
+  if (protocol == eval::Protocol::Superpixel) validateSuperpixels(o.superpixels);
+  if (o.methods.empty() == o.pred.empty())
+    throw Error(o.methods.empty() ? "--pred" : "--methods",
+                o.methods.empty() ? "give --pred DIR (saved masks) or --methods SPEC,SPEC,... (run them)"
+                                  : "--methods and --pred exclude each other");
+  if (!o.methods.empty())
+    runMethodsEval(o, protocol, ctx);
+  else
+    runPredEval(o, protocol, ctx);
 }
 
 }  // namespace
@@ -37,24 +117,44 @@ void registerEvalCommand(CLI::App& app, Context& ctx) {
   CLI::App* evalCmd = app.add_subcommand("eval", "Evaluate predictions against ground truth");
   evalCmd->require_subcommand(1);
   CLI::App* veg = evalCmd->add_subcommand(
-      "vegetation", "Pixel IoU, precision, recall, F1, accuracy and TNR of vegetation masks, per item, "
-                    "pooled, mean and per lighting group");
+      "vegetation", "Score vegetation masks against truth (pixel IoU, precision, recall, F1, accuracy, TNR), "
+                    "or run several methods side by side and print the Table 6.1 confusion per lighting group");
   auto opts = std::make_shared<EvalOptions>();
   veg->add_option("--dataset", opts->dataset, "Dataset spec with truth: cwfid:DIR, csv:FILE, synthetic:DIR")
       ->required();
-  veg->add_option("--pred", opts->pred, "Folder holding <id>_mask.png for every item (sylva detect's --out)")
-      ->required();
-  veg->add_option("--out", opts->out, "eval.json to write (default PRED/eval.json)");
-  veg->add_flag("--summary-only", opts->summaryOnly, "Print only the group / mean / pooled rows");
+  veg->add_option("--pred", opts->pred, "Folder holding <id>_mask.png for every item (sylva detect's --out)");
+  veg->add_option("--methods", opts->methods,
+                  "Comma-separated method specs to run and compare: " + vegetation::detectorSpecSummary());
+  veg->add_option("--protocol", opts->protocol,
+                  "pixel or superpixel (§6.5: majority label per Felzenszwalb-Huttenlocher superpixel); "
+                  "default superpixel with --methods, pixel with --pred");
+  veg->add_option("--out", opts->out, "eval.json to write (default PRED/eval.json; required with --methods)");
+  veg->add_flag("--summary-only", opts->summaryOnly, "With --pred: print only the group / mean / pooled rows");
+  addIndexParamOptions(*veg, opts->indexParams);
+  const char* sp = "Superpixels of the superpixel protocol";
+  segmentation::ImageParams& seg = opts->superpixels.segmentation;
+  veg->add_option("--sp-sigma", seg.sigma, "Gaussian pre-smoothing, pixels")->capture_default_str()->group(sp);
+  veg->add_option("--sp-k", seg.k, "F&H k (larger = larger superpixels), 8-bit colour units x pixels")
+      ->capture_default_str()
+      ->group(sp);
+  veg->add_option("--sp-min-size", seg.minSize, "Minimum superpixel size, pixels")->capture_default_str()->group(sp);
+  veg->add_option("--sp-connectivity", seg.connectivity, "4 or 8")->capture_default_str()->group(sp);
   veg->footer(
-      "eval.json: {\"metrics\": {\"pooled\": {...}, \"mean\": {...}, \"per_item\": [...], \"per_group\": "
-      "{...}}, \"count\": n, ...}\n"
-      "pooled = metrics of the summed confusion; mean = average of per-item metrics (items where a\n"
-      "metric is undefined are skipped for it; undefined = null). A missing or unreadable prediction\n"
-      "is an item error: one 'sylva: error: <file>: <problem>' line, the item is skipped, exit code 2.\n\n"
+      "With --pred: eval.json = {\"metrics\": {\"pooled\", \"mean\", \"per_item\", \"per_group\"}, \"count\", ...};\n"
+      "pooled = metrics of the summed confusion; mean = average of per-item metrics (undefined = null).\n"
+      "With --methods: eval.json = {\"protocol\", \"methods\": [{\"spec\", \"name\", \"parameters\", \"metrics\",\n"
+      "...}], \"table\": {\"groups\", \"methods\": [{\"name\", \"cells\": {GROUP: {tpr, fnr, fpr, tnr, ...}}}]}}\n"
+      "and the table is printed: per method a Pos row (truth vegetation: % predicted Pos, Neg) and a Neg\n"
+      "row, per lighting group of the manifest (good, under-exposure, over-exposure, shining, shadow), then\n"
+      "all. Superpixel protocol: a superpixel is vegetation when more than half of its pixels are; truth\n"
+      "ties (exactly half) are excluded, prediction ties count as not vegetation (docs/methods.md).\n"
+      "A missing or unreadable prediction / image is an item error: one 'sylva: error: <file>: <problem>'\n"
+      "line, the item is skipped, exit code 2. A bad method spec is one error line, exit 1, no output.\n\n"
       "Examples:\n"
       "  sylva eval vegetation --dataset cwfid:../shared/data/cwfid --pred OUT --out OUT/eval.json\n"
-      "  sylva eval vegetation --dataset synthetic:scenes --pred OUT --summary-only");
+      "  sylva eval vegetation --dataset synthetic:scenes --pred OUT --summary-only\n"
+      "  sylva eval vegetation --dataset synthetic:scenes --methods index:ndvi,index:mndvi,index:vinorm,spreading \\\n"
+      "      --protocol superpixel --out R.json");
   veg->callback([opts, &ctx] { runEval(*opts, ctx); });
 }
 

@@ -4,6 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <memory>
+#include <optional>
+#include <tuple>
 
 #include <opencv2/imgproc.hpp>
 
@@ -26,15 +29,6 @@ std::vector<std::string> pathStrings(const std::vector<fs::path>& paths) {
   return out;
 }
 
-const char* modeName(vegetation::ThresholdMode m) {
-  switch (m) {
-    case vegetation::ThresholdMode::Fixed: return "fixed";
-    case vegetation::ThresholdMode::Otsu: return "otsu";
-    case vegetation::ThresholdMode::Seed: return "seed";
-  }
-  return "fixed";
-}
-
 cv::Mat to8Bit(const MultispectralImage& image, Band band) {
   cv::Mat out;
   image.band(band).convertTo(out, CV_8U, 255.0 / image.sourceMax());
@@ -52,27 +46,9 @@ json reportHead(const std::string& command) {
   return {{"sylva_version", kVersion}, {"command", command}, {"created_utc", stamp}};
 }
 
-json paramsJson(const vegetation::IndexDetectorParams& p) {
-  json j = {{"method", "index"}, {"mode", modeName(p.mode)}};
-  if (p.mode == vegetation::ThresholdMode::Seed) {
-    j["index"] = "ndvi+mndvi";
-    j["tau"] = p.tau;
-    j["eta"] = p.eta;
-  } else {
-    j["index"] = spectral::indexName(p.index);
-    if (p.mode == vegetation::ThresholdMode::Fixed) j["threshold"] = p.threshold;
-  }
-  j["index_params"] = indexParamsJson(p.indexParams);
-  return j;
-}
+json paramsJson(const vegetation::IndexDetectorParams& p) { return vegetation::toJson(p); }
 
-json indexParamsJson(const spectral::IndexParams& p) {
-  return {{"pvi_soil_angle_deg", p.pviSoilAngleDeg},
-          {"savi_l", p.saviL},
-          {"mndvi_epsilon", p.mndviEpsilon},
-          {"mndvi_full_scale", p.mndviFullScale},
-          {"vinorm_texpo", p.viNormTexpo}};
-}
+json indexParamsJson(const spectral::IndexParams& p) { return vegetation::toJson(p); }
 
 cv::Mat displayImage(const MultispectralImage& image) {
   std::vector<cv::Mat> bgr;
@@ -161,10 +137,50 @@ void writeAllOrNothing(const std::vector<std::pair<fs::path, cv::Mat>>& files) {
   }
 }
 
-DetectOutcome runIndexDetection(const DetectRun& run, Context& ctx) {
+namespace {
+
+// The files of one item: mask, score, overlay, and with debug images every intermediate product.
+std::vector<std::pair<fs::path, cv::Mat>> itemFiles(const DetectRun& run, const std::string& id,
+                                                   const MultispectralImage& image,
+                                                   const vegetation::VegetationDetection& det, json& outputs) {
+  std::vector<std::pair<fs::path, cv::Mat>> files;
+  auto add = [&](const std::string& key, const std::string& suffix, cv::Mat m) {
+    const fs::path p = run.outDir / (id + "_" + suffix);
+    outputs[key] = p.string();
+    files.emplace_back(p, std::move(m));
+  };
+  add("mask", "mask.png", det.mask);
+  if (!det.score.empty()) add("score", "score.tiff", det.score);
+  add("overlay", "overlay.png", vegetationOverlay(image, det.mask));
+  if (!run.debugImages) return files;
+  if (!det.score.empty()) {
+    const auto [lo, hi] = displayRange(det.score);
+    add("score_view", "score.png", colourMap(det.score, lo, hi));
+  }
+  for (const vegetation::DebugImage& d : det.debug) {
+    if (d.image.type() == CV_32FC1) {
+      auto [lo, hi] = std::make_pair(d.lo, d.hi);
+      if (!(hi > lo)) std::tie(lo, hi) = displayRange(d.image);
+      add(d.name, d.name + ".tiff", d.image);
+      add(d.name + "_view", d.name + ".png", colourMap(d.image, lo, hi));
+    } else {
+      add(d.name, d.name + ".png", d.image);
+    }
+  }
+  return files;
+}
+
+}  // namespace
+
+DetectOutcome runDetection(const DetectRun& run, Context& ctx) {
   const auto start = std::chrono::steady_clock::now();
   DetectOutcome out;
-  const vegetation::IndexDetector detector(run.params);
+  std::unique_ptr<vegetation::Detector> owned;
+  const vegetation::Detector* detector = run.detector;
+  if (!detector) {
+    owned = vegetation::makeIndexDetector(run.params);
+    detector = owned.get();
+  }
   Progress progress(run.items.size(), ctx.quiet);
   json items = json::array(), errors = json::array();
   double detectMs = 0;
@@ -175,24 +191,17 @@ DetectOutcome runIndexDetection(const DetectRun& run, Context& ctx) {
       const MultispectralImage image = io::loadItemImage(item);
       // Truth is read before anything is written: a bad truth file makes the whole item fail.
       const cv::Mat truth = item.truth.empty() ? cv::Mat() : io::loadItemTruth(item, image.size());
-      const vegetation::IndexDetection det = detector.detect(image);
-      const cv::Mat overlay = vegetationOverlay(image, det.mask);
+      const vegetation::VegetationDetection det = detector->detect(image);
+      json outputs = json::object();
+      writeAllOrNothing(itemFiles(run, item.id, image, det, outputs));
 
-      const fs::path mask = run.outDir / (item.id + "_mask.png");
-      const fs::path score = run.outDir / (item.id + "_score.tiff");
-      const fs::path over = run.outDir / (item.id + "_overlay.png");
-      writeAllOrNothing({{mask, det.mask}, {score, det.score}, {over, overlay}});
-
-      json j = {{"id", item.id},
-                {"group", item.group},
-                {"layout", item.layout},
-                {"files", pathStrings(item.files)},
-                {"threshold", det.thresholdUsed},
-                {"vegetation_fraction",
-                 static_cast<double>(cv::countNonZero(det.mask)) / static_cast<double>(det.mask.total())},
-                {"detect_ms", det.milliseconds},
-                {"total_ms", millisecondsSince(itemStart)},
-                {"outputs", {{"mask", mask.string()}, {"score", score.string()}, {"overlay", over.string()}}}};
+      json j = {{"id", item.id}, {"group", item.group}, {"layout", item.layout}, {"files", pathStrings(item.files)}};
+      j.update(det.info);
+      j["vegetation_fraction"] =
+          static_cast<double>(cv::countNonZero(det.mask)) / static_cast<double>(det.mask.total());
+      j["detect_ms"] = det.milliseconds;
+      j["total_ms"] = millisecondsSince(itemStart);
+      j["outputs"] = std::move(outputs);
       if (!truth.empty()) {
         const eval::BinaryConfusion c = eval::comparePixels(det.mask, truth);
         out.report.add({item.id, item.group, c});
@@ -213,7 +222,8 @@ DetectOutcome runIndexDetection(const DetectRun& run, Context& ctx) {
   const double seconds = millisecondsSince(start) / 1000.0;
   out.json = reportHead("detect vegetation");
   out.json["inputs"] = run.inputs;
-  out.json["parameters"] = paramsJson(run.params);
+  out.json["method"] = detector->name();
+  out.json["parameters"] = detector->parameters();
   out.json["items"] = std::move(items);
   out.json["errors"] = std::move(errors);
   out.json["summary"] = {{"items", run.items.size()}, {"written", out.written}, {"failed", out.failed}};
@@ -225,10 +235,33 @@ DetectOutcome runIndexDetection(const DetectRun& run, Context& ctx) {
   return out;
 }
 
-EvalOutcome evaluatePredictions(const io::Dataset& dataset, const fs::path& predDir, Context& ctx) {
+namespace {
+
+// Scores a predicted mask against an item's truth under the protocol; `sp` is the item's
+// superpixel truth (Superpixel protocol) or null (Pixel).
+eval::BinaryConfusion scoreMask(const cv::Mat& mask, const cv::Mat& truth, const eval::SuperpixelTruth* sp,
+                                int* predictionTies) {
+  if (!sp) return eval::comparePixels(mask, truth);
+  const eval::SuperpixelTruth::Score s = sp->score(mask);
+  if (predictionTies) *predictionTies = s.predictionTies;
+  return s.confusion;
+}
+
+json superpixelJson(const eval::SuperpixelTruth& sp, int segments) {
+  return {{"superpixels", segments},
+          {"positives", sp.positives()},
+          {"negatives", sp.negatives()},
+          {"truth_ties", sp.truthTies()}};
+}
+
+}  // namespace
+
+EvalOutcome evaluatePredictions(const io::Dataset& dataset, const fs::path& predDir, Context& ctx,
+                                eval::Protocol protocol, const eval::SuperpixelProtocolParams& superpixels) {
+  if (protocol == eval::Protocol::Superpixel) superpixels.validate();
   EvalOutcome out;
   Progress progress(dataset.items.size(), ctx.quiet);
-  json errors = json::array();
+  json errors = json::array(), spItems = json::array();
   for (const io::DatasetItem& item : dataset.items) {
     const fs::path pred = predDir / (item.id + "_mask.png");
     try {
@@ -241,7 +274,21 @@ EvalOutcome evaluatePredictions(const io::Dataset& dataset, const fs::path& pred
                                        std::to_string(mask.channels()) + " channel(s) of depth " +
                                        std::to_string(mask.depth()));
       const cv::Mat truth = io::loadItemTruth(item, mask.size());
-      out.report.add({item.id, item.group, eval::comparePixels(mask, truth)});
+      if (protocol == eval::Protocol::Pixel) {
+        out.report.add({item.id, item.group, eval::comparePixels(mask, truth)});
+      } else {
+        const MultispectralImage image = io::loadItemImage(item);
+        if (image.size() != mask.size())
+          throw Error(pred.string(), "mask size differs from the image's");
+        const Segmentation seg = eval::evaluationSuperpixels(image, superpixels);
+        const eval::SuperpixelTruth sp(seg.labels, seg.count, truth, image.validMask());
+        int ties = 0;
+        out.report.add({item.id, item.group, scoreMask(mask, truth, &sp, &ties)});
+        json j = superpixelJson(sp, seg.count);
+        j["id"] = item.id;
+        j["prediction_ties"] = ties;
+        spItems.push_back(std::move(j));
+      }
     } catch (const std::exception& e) {
       ++out.failed;
       errors.push_back({{"id", item.id}, {"message", reportItemError(ctx, {pred}, e)}});
@@ -251,9 +298,104 @@ EvalOutcome evaluatePredictions(const io::Dataset& dataset, const fs::path& pred
   out.json = reportHead("eval vegetation");
   out.json["dataset"] = dataset.spec;
   out.json["pred"] = predDir.string();
+  out.json["protocol"] = eval::protocolName(protocol);
+  if (protocol == eval::Protocol::Superpixel) {
+    out.json["superpixel_params"] = eval::toJson(superpixels);
+    out.json["superpixel_items"] = std::move(spItems);
+  }
   out.json["errors"] = std::move(errors);
   out.json["failed"] = out.failed;
   out.json.update(out.report.toJson());
+  return out;
+}
+
+MethodsOutcome evaluateMethods(const MethodsRun& run, Context& ctx) {
+  const auto start = std::chrono::steady_clock::now();
+  const bool bySuperpixel = run.protocol == eval::Protocol::Superpixel;
+  if (bySuperpixel) run.superpixels.validate();
+  const io::Dataset& dataset = *run.dataset;
+  MethodsOutcome out;
+  const std::size_t nm = run.detectors.size();
+  for (const vegetation::Detector* d : run.detectors) out.methods.push_back({d->name(), {}});
+  std::vector<json> methodErrors(nm, json::array()), methodItems(nm, json::array());
+  std::vector<double> detectMs(nm, 0.0);
+  json errors = json::array(), items = json::array();
+  double superpixelMs = 0;
+  std::size_t loaded = 0;
+
+  Progress progress(dataset.items.size(), ctx.quiet);
+  for (const io::DatasetItem& item : dataset.items) {
+    MultispectralImage image;
+    cv::Mat truth;
+    std::optional<eval::SuperpixelTruth> sp;
+    json itemJson = {{"id", item.id}, {"group", item.group}};
+    try {
+      if (item.truth.empty()) throw Error("item '" + item.id + "' has no ground truth");
+      image = io::loadItemImage(item);
+      truth = io::loadItemTruth(item, image.size());
+      if (bySuperpixel) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const Segmentation seg = eval::evaluationSuperpixels(image, run.superpixels);
+        sp.emplace(seg.labels, seg.count, truth, image.validMask());
+        superpixelMs += millisecondsSince(t0);
+        itemJson.update(superpixelJson(*sp, seg.count));
+      }
+      ++loaded;
+    } catch (const std::exception& e) {
+      ++out.failed;
+      errors.push_back({{"id", item.id}, {"message", reportItemError(ctx, item.files, e)}});
+      progress.step(item.id);
+      continue;
+    }
+    for (std::size_t m = 0; m < nm; ++m) {
+      try {
+        const vegetation::VegetationDetection det = run.detectors[m]->detect(image);
+        int ties = 0;
+        const eval::BinaryConfusion c = scoreMask(det.mask, truth, sp ? &*sp : nullptr, &ties);
+        out.methods[m].report.add({item.id, item.group, c});
+        json j = {{"id", item.id}, {"group", item.group}, {"detect_ms", det.milliseconds}};
+        if (sp) j["prediction_ties"] = ties;
+        j.update(det.info);
+        methodItems[m].push_back(std::move(j));
+        detectMs[m] += det.milliseconds;
+      } catch (const std::exception& e) {
+        ++out.failed;
+        methodErrors[m].push_back(
+            {{"id", item.id}, {"message", reportItemError(ctx, item.files, e)}});
+      }
+    }
+    items.push_back(std::move(itemJson));
+    progress.step(item.id);
+  }
+
+  const std::string unit = bySuperpixel ? "superpixels" : "pixels";
+  out.table = eval::formatLightingTable(out.methods, unit);
+  json methods = json::array();
+  for (std::size_t m = 0; m < nm; ++m) {
+    const eval::VegetationReport& r = out.methods[m].report;
+    json j = {{"spec", run.specs.size() == nm ? run.specs[m] : run.detectors[m]->name()},
+              {"name", run.detectors[m]->name()},
+              {"parameters", run.detectors[m]->parameters()},
+              {"errors", std::move(methodErrors[m])},
+              {"items", std::move(methodItems[m])},
+              {"mean_detect_ms", r.items().empty() ? 0.0 : detectMs[m] / static_cast<double>(r.items().size())}};
+    j.update(r.toJson());  // "metrics" (pooled, mean, per_item, per_group), "count"
+    methods.push_back(std::move(j));
+  }
+  out.json = reportHead("eval vegetation");
+  out.json["dataset"] = dataset.spec;
+  out.json["protocol"] = eval::protocolName(run.protocol);
+  out.json["unit"] = unit;
+  if (bySuperpixel) out.json["superpixel_params"] = eval::toJson(run.superpixels);
+  out.json["items"] = std::move(items);
+  out.json["methods"] = std::move(methods);
+  out.json["table"] = eval::lightingTableJson(out.methods);
+  out.json["errors"] = std::move(errors);
+  out.json["failed"] = out.failed;
+  out.json["summary"] = {{"items", dataset.items.size()}, {"loaded", loaded}, {"methods", nm}};
+  const double seconds = millisecondsSince(start) / 1000.0;
+  out.json["timings"] = {{"total_seconds", seconds},
+                         {"mean_superpixel_ms", bySuperpixel && loaded ? superpixelMs / static_cast<double>(loaded) : 0.0}};
   return out;
 }
 

@@ -1,13 +1,17 @@
 // The vegetation pipeline shared by `sylva detect vegetation`, `sylva eval vegetation` and
-// `sylva demo`: run the index detector over dataset items, write the per-item products, score
-// against truth, and describe all of it in report.json / eval.json.
+// `sylva demo`: run a detector (vegetation/detector.hpp) over dataset items, write the per-item
+// products, score against truth, and describe all of it in report.json / eval.json.
 //
 // Per-item outputs in the output folder (docs/formats.md "## Outputs"):
 //   <id>_mask.png     8-bit, 0 / 255, 255 = vegetation
-//   <id>_score.tiff   float32 index map, NaN where the index is undefined
+//   <id>_score.tiff   float32 score map (the index), NaN where undefined — when the method has one
 //   <id>_overlay.png  the image (RGB, else false colour NIR/red/green) with vegetation tinted green
-// All three are computed before any is written; if a write fails the others are removed, so a bad
-// item leaves nothing behind.
+// With debugImages also every intermediate product of the method:
+//   <id>_<name>.png   masks 0/255 as they are; float maps colour-mapped (viridis), NaN black
+//   <id>_<name>.tiff  float maps as float32
+//   <id>_score.png    the score map colour-mapped
+// All files of an item are computed before any is written; if a write fails the others are
+// removed, so a bad item leaves nothing behind.
 #pragma once
 
 #include <filesystem>
@@ -19,15 +23,19 @@
 
 #include "command.hpp"
 #include "sylva/core/multispectral_image.hpp"
+#include "sylva/eval/superpixel_protocol.hpp"
 #include "sylva/eval/vegetation_report.hpp"
 #include "sylva/io/dataset.hpp"
+#include "sylva/vegetation/detector.hpp"
 #include "sylva/vegetation/index_detector.hpp"
 
 namespace sylva::cli {
 
 struct DetectRun {
   std::vector<io::DatasetItem> items;
-  vegetation::IndexDetectorParams params;
+  vegetation::IndexDetectorParams params;          // used when `detector` is null
+  const vegetation::Detector* detector = nullptr;  // any method; not owned
+  bool debugImages = false;
   std::filesystem::path outDir;
   nlohmann::json inputs;  // how the items were given (dataset spec or files + layout)
 };
@@ -42,7 +50,9 @@ struct DetectOutcome {
 
 // Runs the detector on every item, writes the products and outDir/report.json. Bad items are
 // reported (one error line each) and skipped; ctx.exitCode is set when any failed.
-DetectOutcome runIndexDetection(const DetectRun& run, Context& ctx);
+DetectOutcome runDetection(const DetectRun& run, Context& ctx);
+// The name `sylva demo` uses (index detector of run.params).
+inline DetectOutcome runIndexDetection(const DetectRun& run, Context& ctx) { return runDetection(run, ctx); }
 
 struct EvalOutcome {
   eval::VegetationReport report;
@@ -50,12 +60,34 @@ struct EvalOutcome {
   nlohmann::json json;  // report.toJson() plus dataset, pred, errors, version
 };
 
-// Compares predDir/<id>_mask.png with each item's truth. Items without truth or with a missing /
-// unreadable / wrongly sized prediction are reported and skipped.
+// Compares predDir/<id>_mask.png with each item's truth, per pixel or (protocol Superpixel) per
+// superpixel of the item's image (eval/superpixel_protocol.hpp). Items without truth or with a
+// missing / unreadable / wrongly sized prediction are reported and skipped.
 EvalOutcome evaluatePredictions(const io::Dataset& dataset, const std::filesystem::path& predDir,
-                                Context& ctx);
+                                Context& ctx, eval::Protocol protocol = eval::Protocol::Pixel,
+                                const eval::SuperpixelProtocolParams& superpixels = {});
 
-// Parameters as JSON (for reports): index, mode, threshold or tau/eta, index parameters.
+// Several methods side by side on one dataset (§6.5, Table 6.1): every item is loaded once, its
+// superpixels computed once, and every detector scored on it.
+struct MethodsRun {
+  const io::Dataset* dataset = nullptr;
+  std::vector<const vegetation::Detector*> detectors;
+  std::vector<std::string> specs;  // as the user typed them, one per detector
+  eval::Protocol protocol = eval::Protocol::Superpixel;
+  eval::SuperpixelProtocolParams superpixels;
+};
+struct MethodsOutcome {
+  std::vector<eval::MethodReport> methods;
+  std::size_t failed = 0;  // item or (item, method) failures
+  nlohmann::json json;     // docs/formats.md "eval.json with --methods"
+  std::string table;       // formatLightingTable
+};
+// An item without truth, or whose image / truth cannot be read, is an error for every method; a
+// method that fails on an item (e.g. a band it needs is absent) is an error for that pair only.
+MethodsOutcome evaluateMethods(const MethodsRun& run, Context& ctx);
+
+// Parameters as JSON (for reports): index, mode, threshold or tau/eta, index parameters
+// (vegetation::toJson).
 nlohmann::json paramsJson(const vegetation::IndexDetectorParams& p);
 nlohmann::json indexParamsJson(const spectral::IndexParams& p);
 

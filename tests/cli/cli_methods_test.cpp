@@ -1,0 +1,164 @@
+// Method specs in the CLI: `detect vegetation --method SPEC [--debug-images]` and
+// `eval vegetation --methods A,B,... --protocol superpixel|pixel`, success and bad-spec paths.
+#include "cli_support.hpp"
+
+namespace sylva::test {
+namespace {
+
+using CliMethods = CliTest;
+namespace fs = std::filesystem;
+
+// The failure contract of a bad option: exit 1, exactly one error line containing `words`, and
+// nothing written at `output`.
+void expectUsageError(const CliResult& r, const std::vector<std::string>& words, const fs::path& output) {
+  EXPECT_EQ(r.code, 1);
+  const auto lines = r.errorLines();
+  ASSERT_EQ(lines.size(), 1u) << r.err;
+  for (const std::string& w : words) EXPECT_NE(lines[0].find(w), std::string::npos) << lines[0];
+  EXPECT_FALSE(fs::exists(output)) << output;
+}
+
+TEST_F(CliMethods, DetectWithASpecAndDebugImages) {
+  const auto a = writeRgbNir("a");
+  const CliResult r = run({"detect", "vegetation", "--input", a[0], a[1], "--layout", "rgb+nir", "--method",
+                           "index:ndvi@otsu", "--debug-images", "--out", path("out"), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("index:ndvi@otsu"), std::string::npos) << r.out;
+  const cv::Mat mask = cv::imread(path("out/a_rgb_mask.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(mask.type(), CV_8UC1);
+  EXPECT_EQ(cv::countNonZero(mask), 8 * 12);
+  // --debug-images adds the viewable score map.
+  const cv::Mat view = cv::imread(path("out/a_rgb_score.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(view.type(), CV_8UC3);
+  EXPECT_NE(view.at<cv::Vec3b>(3, 1), view.at<cv::Vec3b>(3, 14));
+  const nlohmann::json rep = readJson(path("out/report.json"));
+  EXPECT_EQ(rep["method"], "index:ndvi@otsu");
+  EXPECT_EQ(rep["parameters"]["mode"], "otsu");
+  EXPECT_EQ(rep["items"][0]["outputs"]["score_view"], path("out/a_rgb_score.png"));
+
+  // Without --debug-images there is no score view.
+  ASSERT_EQ(run({"detect", "vegetation", "--input", a[0], a[1], "--layout", "rgb+nir", "--method", "index:ndvi",
+                 "--out", path("plain"), "--quiet"})
+                .code,
+            0);
+  EXPECT_FALSE(fs::exists(path("plain/a_rgb_score.png")));
+  EXPECT_TRUE(fs::exists(path("plain/a_rgb_score.tiff")));
+  EXPECT_EQ(readJson(path("plain/report.json"))["method"], "index:ndvi@0.3");
+}
+
+TEST_F(CliMethods, DetectRejectsBadSpecsAndConflictingOptions) {
+  const auto a = writeRgbNir("a");
+  const std::vector<std::string> base = {"detect", "vegetation", "--input", a[0], a[1], "--layout", "rgb+nir"};
+  auto with = [&](std::vector<std::string> extra, const std::string& out) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), extra.begin(), extra.end());
+    args.push_back("--out");
+    args.push_back(out);
+    return run(args);
+  };
+  expectUsageError(with({"--method", "index:foo"}, path("o1")), {"--method", "index:foo", "valid:", "spreading"},
+                   path("o1"));
+  expectUsageError(with({"--method", "watershed"}, path("o2")), {"--method", "watershed", "valid:"}, path("o2"));
+  expectUsageError(with({"--method", "index:ndvi", "--threshold", "0.5"}, path("o3")),
+                   {"--threshold", "only applies with --method index"}, path("o3"));
+  expectUsageError(with({"--method", "index:vinorm", "--texpo", "3"}, path("o4")), {"--texpo"}, path("o4"));
+}
+
+// writeTwoItemDataset: item a (good) and b (shadow), 16x12, left half vegetation.
+TEST_F(CliMethods, EvalMethodsSideBySidePerSuperpixel) {
+  const std::string spec = writeTwoItemDataset();
+  const CliResult r = run({"eval", "vegetation", "--dataset", spec, "--methods", "index:ndvi,seed@0.9/0.9,index:exg",
+                           "--protocol", "superpixel", "--sp-min-size", "10", "--out", path("R.json"), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json ev = readJson(path("R.json"));
+  EXPECT_EQ(ev["protocol"], "superpixel");
+  EXPECT_EQ(ev["unit"], "superpixels");
+  EXPECT_EQ(ev["superpixel_params"]["min_size"].get<int>(), 10);
+  ASSERT_EQ(ev["items"].size(), 2u);
+  // The halves are uniform: two superpixels per image, one vegetation, one not.
+  for (const auto& it : ev["items"]) {
+    EXPECT_EQ(it["superpixels"].get<int>(), 2) << it;
+    EXPECT_EQ(it["positives"].get<int>(), 1) << it;
+    EXPECT_EQ(it["negatives"].get<int>(), 1) << it;
+  }
+  ASSERT_EQ(ev["methods"].size(), 3u);
+  EXPECT_EQ(ev["methods"][0]["spec"], "index:ndvi");
+  EXPECT_EQ(ev["methods"][0]["name"], "index:ndvi@0.3");
+  const auto& ndvi = ev["methods"][0]["metrics"]["pooled"];
+  EXPECT_EQ(ndvi["tp"].get<int>(), 2);
+  EXPECT_EQ(ndvi["tn"].get<int>(), 2);
+  EXPECT_EQ(ev["methods"][1]["metrics"]["pooled"]["fn"].get<int>(), 2);  // seed@0.9: nothing found
+  // Table 6.1 cells per group, columns in the table's order.
+  EXPECT_EQ(ev["table"]["groups"], (nlohmann::json{"good", "shadow", "all"}));
+  const auto& cells = ev["table"]["methods"][1]["cells"];
+  EXPECT_DOUBLE_EQ(cells["good"]["tpr"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(cells["shadow"]["tnr"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(ev["table"]["methods"][0]["cells"]["all"]["tpr"].get<double>(), 1.0);
+  // The printed table: one block per method, Pos / Neg rows.
+  EXPECT_NE(r.out.find("index:ndvi@0.3"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("seed@0.9/0.9"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("100.00"), std::string::npos) << r.out;
+  EXPECT_LT(r.out.find("good"), r.out.find("shadow")) << r.out;
+}
+
+TEST_F(CliMethods, EvalMethodsPerPixelAndPredPerSuperpixel) {
+  const std::string spec = writeTwoItemDataset();
+  const CliResult r = run({"eval", "vegetation", "--dataset", spec, "--methods", "index:ndvi", "--protocol", "pixel",
+                           "--out", path("P.json"), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json ev = readJson(path("P.json"));
+  EXPECT_EQ(ev["unit"], "pixels");
+  EXPECT_EQ(ev["methods"][0]["metrics"]["pooled"]["tp"].get<int>(), 2 * 8 * 12);
+
+  // --pred keeps working, and can score saved masks per superpixel too.
+  ASSERT_EQ(run({"detect", "vegetation", "--dataset", spec, "--out", path("out"), "--quiet"}).code, 0);
+  const CliResult e = run({"eval", "vegetation", "--dataset", spec, "--pred", path("out"), "--protocol",
+                           "superpixel", "--sp-min-size", "10", "--out", path("S.json"), "--quiet"});
+  ASSERT_EQ(e.code, 0) << e.err;
+  const nlohmann::json sv = readJson(path("S.json"));
+  EXPECT_EQ(sv["protocol"], "superpixel");
+  EXPECT_EQ(sv["metrics"]["pooled"]["tp"].get<int>(), 2);
+  EXPECT_EQ(sv["metrics"]["pooled"]["tn"].get<int>(), 2);
+}
+
+TEST_F(CliMethods, EvalBadSpecIsOneLineAndNoOutput) {
+  const std::string spec = writeTwoItemDataset();
+  auto eval = [&](std::vector<std::string> extra) {
+    std::vector<std::string> args = {"eval", "vegetation", "--dataset", spec};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return run(args);
+  };
+  expectUsageError(eval({"--methods", "index:ndvi,index:nope", "--out", path("R.json")}),
+                   {"--methods", "index:nope", "valid:"}, path("R.json"));
+  expectUsageError(eval({"--methods", "index:ndvi,,seed", "--out", path("R.json")}), {"--methods", "empty"},
+                   path("R.json"));
+  expectUsageError(eval({"--methods", "index:ndvi", "--protocol", "region", "--out", path("R.json")}),
+                   {"--protocol", "region"}, path("R.json"));
+  expectUsageError(eval({"--methods", "index:ndvi", "--sp-k", "-5", "--out", path("R.json")}), {"--sp-k"},
+                   path("R.json"));
+  expectUsageError(eval({"--methods", "index:ndvi"}), {"--out", "required"}, path("R.json"));
+  expectUsageError(eval({"--methods", "index:ndvi", "--pred", dir().string(), "--out", path("R.json")}),
+                   {"exclude"}, path("R.json"));
+  expectUsageError(eval({"--out", path("R.json")}), {"--pred", "--methods"}, path("R.json"));
+}
+
+TEST_F(CliMethods, EvalMethodFailingOnAnItemSkipsOnlyThatPair) {
+  // An RGB-only item: index:ndvi cannot run on it (no NIR), index:exg can.
+  const auto a = writeRgbNir("a");
+  writeTruth("a");
+  std::ofstream(path("set.csv")) << "id,layout,files,truth,truth_encoding,group\n"
+                                 << "a,rgb,a_rgb.png,a_truth.png,veg=255,good\n";
+  const CliResult r = run({"eval", "vegetation", "--dataset", "csv:" + path("set.csv"), "--methods",
+                           "index:ndvi,index:exg", "--protocol", "pixel", "--out", path("R.json"), "--quiet"});
+  EXPECT_EQ(r.code, 2);
+  const auto lines = r.errorLines();
+  ASSERT_EQ(lines.size(), 1u) << r.err;
+  EXPECT_NE(lines[0].find("nir"), std::string::npos) << lines[0];
+  const nlohmann::json ev = readJson(path("R.json"));
+  EXPECT_EQ(ev["methods"][0]["count"].get<int>(), 0);
+  EXPECT_EQ(ev["methods"][0]["errors"].size(), 1u);
+  EXPECT_EQ(ev["methods"][1]["count"].get<int>(), 1);
+}
+
+}  // namespace
+}  // namespace sylva::test
