@@ -1,0 +1,235 @@
+// SpreadingDetector — the spreading vegetation detector of dissertation ch. 6 (§6.4, steps 1–7).
+//
+// Contract
+// - Input: a MultispectralImage with red + nir (and optionally green, blue), or red + green + blue
+//   only (RGB-only mode, seeds from an RGB index). Values in source units; everything below uses
+//   normalised values (value / sourceMax) except MNDVI, which works on 8-bit digital numbers as
+//   spectral/indices.hpp documents (the thresholds of §6.4 were fitted on them).
+// - Steps (docs/methods.md "## vegetation — spreading detector" lists every reading we chose):
+//   1. SEEDS = {NDVI >= tauUp && MNDVI >= etaUp} (RGB-only: index >= t_up); sVeg = SEEDS.
+//   2. Felzenszwalb–Huttenlocher superpixels of the colour bands; unstructured-texture confidence
+//      T_R per superpixel (eq. 6.15) on the Gabor bank of eq. 6.5.
+//   3.–4. Vision-based spreading (VbS) over the spreading graph (nodes = superpixels by default,
+//      or pixels): from every tree node i (FIFO, raster/id order, newly joined nodes appended),
+//      a neighbour j outside the tree joins when D_ij <= D_ip, with
+//        D_ij = w1 · T_ij + w2 · colourScale · C_ij                             (eq. 6.17)
+//      T_ij = |T_R(i) − T_R(j)| (or signed, eq. 6.16 as printed), C_ij the colour distance of the
+//      chromatic coordinates (eq. 6.4 over O1, O2 of eq. 6.2 for RGB); D_ip = 1/ζ for a root and
+//      D_ij + c/ζ stored on j when it joins (ζ = tree size, incremented on every join).
+//   5. τ = (τ + tauLow)/2, η = (η + etaLow)/2; SRbS = {NDVI >= τ && MNDVI >= η}.
+//   6. sVeg += VbS ∩ SRbS (pixel sets; VbS = the pixels of the tree and joined nodes).
+//   7. ratio = |added| / |VbS ∪ SRbS| (candidates outside sVeg); repeat from 3 while
+//      ratio > tolerance (and at most maxIterations times).
+// - Results are identical for any thread count (parallel parts write disjoint outputs; all
+//   reductions and the spreading itself are serial in a fixed order). detect() is const and
+//   thread-safe (per-call workspaces, no globals).
+// - Complexity per iteration: O(N) pixel work + O(V + E) on the spreading graph; the number of
+//   iterations is bounded by maxIterations.
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "sylva/core/multispectral_image.hpp"
+#include "sylva/core/segmentation.hpp"
+#include "sylva/features/texture.hpp"
+#include "sylva/io/dataset.hpp"
+#include "sylva/segmentation/graph_segmentation.hpp"
+#include "sylva/spectral/indices.hpp"
+
+namespace sylva::vegetation {
+
+// Where the seeds and the spectral-reflectance spreading come from.
+enum class SeedSource {
+  Auto,       // NdviMndvi when red + nir are present, else RgbIndex
+  NdviMndvi,  // §6.4: NDVI >= τ && MNDVI >= η
+  RgbIndex,   // RGB-only mode: rgbIndex >= t (thresholds from rgbThreshold)
+};
+enum class RgbThreshold {
+  Otsu,   // per image: t_low = Otsu over all finite values, t_up = Otsu over the values >= t_low
+  Fixed,  // rgbTauUp / rgbTauLow (e.g. learned with `sylva train spreading`)
+};
+// Which planes give the colour term C_ij.
+enum class ColourSpace {
+  Auto,           // Opponent with red + green + blue, else VisibleAndNir
+  Opponent,       // (O1, O2) of eq. 6.2 (needs red, green, blue)
+  VisibleAndNir,  // Helmert contrasts of the visible bands present + nir (red+nir: (N − R)/√2)
+};
+enum class TextureSign { Absolute, Signed };  // T_ij = |T_R(i) − T_R(j)| or signed (eq. 6.16)
+enum class SpreadUnit { Superpixel, Pixel };  // nodes of the vision-based spreading graph
+enum class TextureBand { Auto, VisibleGrey, Nir };  // grey image of the Gabor bank
+enum class Lighting { Good, Harsh };  // Harsh = strong shine or shadow (§6.4: c = 1.8)
+
+struct SpreadingParams {
+  // Step 1 / step 5 thresholds, §6.4 ("τ0 = 0.429, η0 = 0.961, τ_low = 0.231, η_low = 0.956").
+  double tauUp = 0.429;
+  double etaUp = 0.961;
+  double tauLow = 0.231;
+  double etaLow = 0.956;
+  SeedSource seedSource = SeedSource::Auto;
+  // false: the MNDVI half of the seed and SRbS tests is dropped (NDVI only). §6.5: without an
+  // active NIR light source "the MNDVI is no longer useful" — e.g. CWFID's passive camera.
+  bool useMndvi = true;
+  spectral::IndexParams indexParams;  // MNDVI ε and digital-number scale (spectral/indices.hpp)
+
+  // RGB-only mode (not in the dissertation): ExG (Woebbecke 1995) or ExGR (Meyer & Neto 2008).
+  spectral::IndexKind rgbIndex = spectral::IndexKind::ExG;
+  RgbThreshold rgbThreshold = RgbThreshold::Otsu;
+  double rgbTauUp = 0.10;   // Fixed mode, seeds
+  double rgbTauLow = 0.02;  // Fixed mode, lower bound of step 5
+
+  // Spreading scale c, §6.4: 2.4 in good light, 1.8 under strong shine or shadow. With
+  // autoSpreadScale the lighting check below picks one per image; otherwise spreadScale is used.
+  double spreadScale = 2.4;
+  double spreadScaleHarsh = 1.8;
+  bool autoSpreadScale = true;
+  // Lighting check (ours; the text only says "an early step of checking lighting conditions"):
+  // Harsh when more than saturatedShare of the pixels have a visible band >= saturatedLevel
+  // (normalised) — shine / over-exposure — or more than darkShare of the pixels have a visible
+  // mean <= darkLevel — shadow / under-exposure.
+  double saturatedLevel = 0.98;
+  double saturatedShare = 0.05;
+  double darkLevel = 0.08;
+  double darkShare = 0.30;
+
+  // Eq. 6.17 weights, w1 + w2 = 1 (validate() checks it to 1e-9). Learned with
+  // `sylva train spreading` (docs/methods.md says how the shipped values were obtained).
+  double w1 = 0.5;  // texture
+  double w2 = 0.5;  // colour
+  double colourScale = 1.0;  // multiplies C_ij (chromatic coordinates of normalised values)
+  ColourSpace colourSpace = ColourSpace::Auto;
+  TextureSign textureSign = TextureSign::Absolute;
+  TextureBand textureBand = TextureBand::Auto;  // Auto: visible grey with RGB, else nir
+  features::UnstructuredTextureParams texture;
+
+  SpreadUnit spreadUnit = SpreadUnit::Superpixel;
+  int connectivity = 4;  // 4 or 8: pixel neighbours (and region adjacency) of the spreading graph
+  // A superpixel is a tree node when at least this share of its pixels is in sVeg.
+  double treeShare = 0.1;
+  // Step 7: stop when |added| / |VbS ∪ SRbS| <= tolerance; never more than maxIterations rounds.
+  double tolerance = 0.01;
+  int maxIterations = 30;
+
+  // Step 2 superpixels (segmentation of the colour bands; red + nir for a red+NIR image).
+  segmentation::ImageParams segmentation = [] {
+    segmentation::ImageParams p;
+    p.sigma = 0.5;
+    p.k = 300.0;
+    p.minSize = 100;
+    return p;
+  }();
+
+  // Throws sylva::Error("spreading.<field>", ...) naming the bad field.
+  void validate() const;
+  // `key` = a field name, optionally prefixed "spreading." ("tauUp", "segmentation.k",
+  // "texture.t0", "seedSource", ...); value as text. Throws sylva::Error("spreading.<key>", ...)
+  // for unknown keys or values that do not parse. Does not validate (call validate()).
+  void applyOverride(std::string_view key, std::string_view value);
+  static std::vector<std::string> overrideKeys();
+};
+
+// JSON: {"spreading": {field: value, ...}} or the bare object; unknown keys are errors.
+nlohmann::json toJson(const SpreadingParams& params);
+SpreadingParams spreadingParamsFromJson(const nlohmann::json& j, const SpreadingParams& base = {});
+// Reads a params file written by `sylva train spreading` (or by hand). Throws sylva::Error(path, ...).
+SpreadingParams loadSpreadingParams(const std::filesystem::path& path, const SpreadingParams& base = {});
+
+struct SpreadingTimings {
+  double segmentation = 0, texture = 0, seeds = 0, visionSpreading = 0, spectralSpreading = 0,
+         total = 0;  // milliseconds (wall)
+};
+
+struct SpreadingResult {
+  cv::Mat mask;              // CV_8UC1, 255 = vegetation (sVeg at the end)
+  cv::Mat seedMask;          // CV_8UC1, step 1
+  cv::Mat visionMask;        // CV_8UC1, VbS of the last iteration (tree + joined nodes)
+  cv::Mat spectralMask;      // CV_8UC1, SRbS of the last iteration
+  cv::Mat textureConfidence; // CV_32FC1, T_R of each pixel's superpixel (eq. 6.15)
+  Segmentation superpixels;  // step 2
+  int iterations = 0;        // rounds of steps 3–7
+  double spreadScaleUsed = 0;
+  Lighting lighting = Lighting::Good;
+  bool rgbOnly = false;      // seeds came from the RGB index
+  double tauFinal = 0, etaFinal = 0;  // thresholds of the last step 5 (RGB mode: t, NaN)
+  std::vector<double> addedRatio;     // step 7 ratio per iteration
+  SpreadingTimings ms;
+};
+
+// Per-image inputs of the spreading steps, computed once (steps 1–2) — exposed so tests and the
+// trainer can run the steps on hand-made inputs.
+struct SpreadingInputs {
+  cv::Mat seedIndex;   // CV_32FC1: NDVI (or the RGB index), NaN where undefined
+  cv::Mat seedIndex2;  // CV_32FC1: MNDVI, or empty in RGB mode
+  double tUp = 0, tLow = 0, eUp = 0, eLow = 0;  // thresholds for the two maps
+  std::vector<cv::Mat> chroma;  // CV_32FC1 chromatic coordinates (normalised units)
+  Segmentation superpixels;
+  std::vector<float> regionTexture;  // T_R per superpixel
+  cv::Mat textureConfidence;
+  bool rgbOnly = false;
+  Lighting lighting = Lighting::Good;
+};
+
+// The spreading graph (nodes with features, CSR adjacency), as the vision-based step sees it.
+struct SpreadingGraph {
+  int nodes = 0;
+  int dims = 0;                    // chromatic dimensions
+  std::vector<float> colour;       // nodes x dims, node means of the chromatic coordinates
+  std::vector<float> texture;      // T_R per node
+  std::vector<int> offset;         // CSR: neighbours of n are adj[offset[n] .. offset[n+1])
+  std::vector<int> adj;
+  double dissimilarity(int i, int j, const SpreadingParams& p) const;  // D_ij of eq. 6.17
+};
+SpreadingGraph buildSpreadingGraph(const SpreadingInputs& in, const SpreadingParams& p);
+
+// Steps 3–4 on the graph: tree = nodes already in sVeg. Returns 1 for the tree and every joined
+// node. ζ starts at the tree size. Exposed for tests and for training.
+std::vector<unsigned char> visionSpread(const SpreadingGraph& g, const std::vector<unsigned char>& tree,
+                                        const SpreadingParams& p, double spreadScale);
+
+// The lighting check that picks c when autoSpreadScale is set (see SpreadingParams).
+Lighting checkLighting(const MultispectralImage& image, const SpreadingParams& p);
+// The chromatic planes of the colour term (normalised units): (O1, O2) of eq. 6.2, or the Helmert
+// contrasts h_k = (Σ_{m<k} b_m − k·b_k)/√(k(k+1)) of the visible bands present + nir (red+nir:
+// one plane (R − N)/√2). Either way an equal shift of every band used leaves them unchanged.
+std::vector<cv::Mat> spreadingChroma(const MultispectralImage& image, const SpreadingParams& p);
+
+class SpreadingDetector {
+ public:
+  explicit SpreadingDetector(SpreadingParams params);  // validates
+  const SpreadingParams& params() const noexcept { return params_; }
+  SpreadingResult detect(const MultispectralImage& image) const;
+  // Steps 1–2 only (indices, thresholds, superpixels, texture).
+  SpreadingInputs prepare(const MultispectralImage& image, SpreadingTimings* ms = nullptr) const;
+  // Steps 3–7 on prepared inputs.
+  SpreadingResult spread(const SpreadingInputs& in, SpreadingTimings* ms = nullptr) const;
+
+ private:
+  SpreadingParams params_;
+};
+
+// ---- learning w1, w2 (§6.4: "If j belongs to sVeg, we certainly have D_ij <= D_ip; this
+// constraint is used to optimize w1 and w2") ---------------------------------------------------
+struct WeightLearningOptions {
+  double step = 0.01;  // grid over w1 in [0, 1]
+};
+struct WeightLearningResult {
+  double w1 = 0.5, w2 = 0.5;
+  double score = 0;          // balanced share of satisfied constraints at the optimum
+  std::size_t positives = 0; // (p, i, j) triples with j vegetation
+  std::size_t negatives = 0; // triples with j not vegetation
+  std::vector<std::pair<double, double>> curve;  // (w1, score)
+};
+// Triples (p, i, j) on the spreading graph of each item: p, i adjacent truth-vegetation nodes
+// (majority label), j a neighbour of i. Vegetation j must satisfy D_ij <= D_ip, non-vegetation j
+// must violate it; w1 maximises the balanced share of satisfied constraints (ties: smallest w1).
+WeightLearningResult learnSpreadingWeights(const std::vector<io::DatasetItem>& items,
+                                           const SpreadingParams& params,
+                                           const WeightLearningOptions& options = {});
+
+}  // namespace sylva::vegetation
