@@ -27,6 +27,7 @@ struct DetectOptions {
   CLI::Option* tauOpt = nullptr;
   CLI::Option* etaOpt = nullptr;
   std::vector<CLI::Option*> indexOnly;  // --index, --threshold, --seed, --tau, --eta
+  SpreadingOptions spreading;
 };
 
 vegetation::IndexDetectorParams detectorParams(const DetectOptions& o) {
@@ -62,6 +63,8 @@ vegetation::IndexDetectorParams detectorParams(const DetectOptions& o) {
 // `--method index` takes its index and threshold from --index / --threshold / --seed; any other
 // method is a spec of vegetation/detector.hpp, which says everything itself.
 std::unique_ptr<vegetation::Detector> makeMethod(const DetectOptions& o) {
+  if (o.spreading.given() && o.method != "spreading")
+    throw Error(o.spreading.paramsOpt->count() ? "--params" : "--set", "only applies with --method spreading");
   if (o.method == "index") return vegetation::makeIndexDetector(detectorParams(o));
   for (const CLI::Option* opt : o.indexOnly)
     if (opt->count())
@@ -69,6 +72,7 @@ std::unique_ptr<vegetation::Detector> makeMethod(const DetectOptions& o) {
                                        "' sets the index and threshold itself)");
   vegetation::DetectorConfig config;
   config.indexParams = o.indexParams;
+  if (o.method == "spreading") config.spreading = spreadingParams(o.spreading);
   try {
     return vegetation::makeDetector(o.method, config);
   } catch (const Error& e) {
@@ -135,6 +139,7 @@ void registerDetectCommand(CLI::App& app, Context& ctx) {
   seed->excludes(thr);
   opts->indexOnly = {idx, thr, seed, opts->tauOpt, opts->etaOpt};
   addIndexParamOptions(*veg, opts->indexParams);
+  addSpreadingOptions(*veg, opts->spreading);
   veg->add_flag("--debug-images", opts->debugImages,
                 "Also write the method's intermediate products (<id>_<name>.png/.tiff, <id>_score.png)");
 
@@ -164,6 +169,8 @@ void registerDetectCommand(CLI::App& app, Context& ctx) {
       "  sylva detect vegetation --dataset cwfid:../shared/data/cwfid --threshold otsu --out OUT-otsu\n"
       "  sylva detect vegetation --dataset synthetic:scenes --seed --tau 0.429 --eta 0.961 --out OUT\n"
       "  sylva detect vegetation --dataset synthetic:scenes --method index:mndvi@otsu --out OUT\n"
+      "  sylva detect vegetation --dataset cwfid:../shared/data/cwfid --method spreading --debug-images \\\n"
+      "      --set spreading.spreadScale=1.8 --out OUT\n"
       "  sylva detect vegetation --input a_rgb.png a_nir.png --layout rgb+nir --index savi --out OUT");
   veg->callback([opts, &ctx] { runDetect(*opts, ctx); });
 }

@@ -1,6 +1,7 @@
 // sylva eval vegetation: score predicted masks (<id>_mask.png, --pred) or run several methods side
 // by side (--methods) against a dataset's truth, per pixel or per superpixel (§6.5, Table 6.1).
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <memory>
 
@@ -23,6 +24,7 @@ struct EvalOptions {
   bool summaryOnly = false;
   spectral::IndexParams indexParams;
   eval::SuperpixelProtocolParams superpixels;
+  SpreadingOptions spreading;
 };
 
 eval::Protocol protocolOf(const EvalOptions& o) {
@@ -46,6 +48,8 @@ void validateSuperpixels(const eval::SuperpixelProtocolParams& p) {
 }
 
 void runPredEval(const EvalOptions& o, eval::Protocol protocol, Context& ctx) {
+  if (o.spreading.given())
+    throw Error(o.spreading.paramsOpt->count() ? "--params" : "--set", "only applies with --methods spreading");
   if (!std::filesystem::is_directory(o.pred)) throw Error(o.pred, "prediction folder not found");
   const io::Dataset ds = io::openDataset(o.dataset);
   const std::filesystem::path out =
@@ -72,6 +76,13 @@ void runMethodsEval(const EvalOptions& o, eval::Protocol protocol, Context& ctx)
   }
   vegetation::DetectorConfig config;
   config.indexParams = o.indexParams;
+  const bool hasSpreading = std::any_of(specs.begin(), specs.end(), [](std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return s == "spreading";
+  });
+  if (o.spreading.given() && !hasSpreading)
+    throw Error(o.spreading.paramsOpt->count() ? "--params" : "--set", "only applies when --methods has spreading");
+  if (hasSpreading) config.spreading = spreadingParams(o.spreading);
   std::vector<std::unique_ptr<vegetation::Detector>> detectors;
   try {
     detectors = vegetation::makeDetectors(o.methods, config);
@@ -131,6 +142,7 @@ void registerEvalCommand(CLI::App& app, Context& ctx) {
   veg->add_option("--out", opts->out, "eval.json to write (default PRED/eval.json; required with --methods)");
   veg->add_flag("--summary-only", opts->summaryOnly, "With --pred: print only the group / mean / pooled rows");
   addIndexParamOptions(*veg, opts->indexParams);
+  addSpreadingOptions(*veg, opts->spreading);
   const char* sp = "Superpixels of the superpixel protocol";
   segmentation::ImageParams& seg = opts->superpixels.segmentation;
   veg->add_option("--sp-sigma", seg.sigma, "Gaussian pre-smoothing, pixels")->capture_default_str()->group(sp);

@@ -46,6 +46,38 @@ json reportHead(const std::string& command) {
   return {{"sylva_version", kVersion}, {"command", command}, {"created_utc", stamp}};
 }
 
+void addSpreadingOptions(CLI::App& cmd, SpreadingOptions& o) {
+  const char* group = "Spreading parameters";
+  o.paramsOpt = cmd.add_option("--params", o.paramsFile,
+                               "Spreading parameter file (JSON; e.g. written by sylva train spreading)")
+                    ->group(group);
+  o.setOpt = cmd.add_option("--set", o.sets,
+                            "Override one spreading parameter, KEY=VALUE (repeatable), e.g. "
+                            "spreading.spreadScale=1.8, spreading.segmentation.k=200")
+                 ->group(group);
+}
+
+vegetation::SpreadingParams spreadingParams(const SpreadingOptions& o) {
+  vegetation::SpreadingParams p;
+  if (!o.paramsFile.empty()) p = vegetation::loadSpreadingParams(o.paramsFile);  // names the file
+  for (const std::string& kv : o.sets) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw Error("--set", "expected KEY=VALUE, got '" + kv + "'");
+    try {
+      p.applyOverride(kv.substr(0, eq), kv.substr(eq + 1));
+    } catch (const Error& e) {
+      throw Error("--set", e.what());
+    }
+  }
+  try {
+    p.validate();
+  } catch (const Error& e) {
+    throw Error(o.sets.empty() ? "--params" : "--set", e.what());
+  }
+  return p;
+}
+
 json paramsJson(const vegetation::IndexDetectorParams& p) { return vegetation::toJson(p); }
 
 json indexParamsJson(const spectral::IndexParams& p) { return vegetation::toJson(p); }

@@ -86,6 +86,20 @@ struct MethodsOutcome {
 // method that fails on an item (e.g. a band it needs is absent) is an error for that pair only.
 MethodsOutcome evaluateMethods(const MethodsRun& run, Context& ctx);
 
+// Options of the spreading method: --params FILE (JSON, docs/formats.md "Spreading parameter
+// files") and repeated --set KEY=VALUE (KEY with or without the "spreading." prefix, e.g.
+// --set spreading.spreadScale=1.8), applied in this order on the defaults.
+struct SpreadingOptions {
+  std::string paramsFile;
+  std::vector<std::string> sets;
+  CLI::Option* paramsOpt = nullptr;
+  CLI::Option* setOpt = nullptr;
+  bool given() const { return (paramsOpt && paramsOpt->count()) || (setOpt && setOpt->count()); }
+};
+void addSpreadingOptions(CLI::App& cmd, SpreadingOptions& options);
+// Throws Error("--params", ...) / Error("--set", ...) naming the file or key.
+vegetation::SpreadingParams spreadingParams(const SpreadingOptions& options);
+
 // Parameters as JSON (for reports): index, mode, threshold or tau/eta, index parameters
 // (vegetation::toJson).
 nlohmann::json paramsJson(const vegetation::IndexDetectorParams& p);

@@ -137,6 +137,46 @@ class ViNormMethod final : public Detector {
   std::string name_;
 };
 
+// The spreading detector of §6.4; its intermediate masks and texture map become debug images.
+class SpreadingMethod final : public Detector {
+ public:
+  explicit SpreadingMethod(SpreadingParams p) : detector_(std::move(p)) {}
+  const std::string& name() const noexcept override { return name_; }
+  json parameters() const override { return {{"method", "spreading"}, {"spreading", toJson(detector_.params())}}; }
+  VegetationDetection detect(const MultispectralImage& image) const override {
+    const auto start = std::chrono::steady_clock::now();
+    SpreadingResult r = detector_.detect(image);
+    VegetationDetection out;
+    out.mask = std::move(r.mask);
+    out.debug = {{"seed", std::move(r.seedMask), 0.0, 0.0},
+                 {"vision", std::move(r.visionMask), 0.0, 0.0},
+                 {"spectral", std::move(r.spectralMask), 0.0, 0.0},
+                 {"texture", std::move(r.textureConfidence), 0.0, 1.0}};
+    auto finiteOrNull = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+    out.info = {{"iterations", r.iterations},
+                {"superpixels", r.superpixels.count},
+                {"spread_scale", r.spreadScaleUsed},
+                {"lighting", r.lighting == Lighting::Good ? "good" : "harsh"},
+                {"rgb_only", r.rgbOnly},
+                {"tau_final", finiteOrNull(r.tauFinal)},
+                {"eta_final", finiteOrNull(r.etaFinal)},
+                {"added_ratio", r.addedRatio},
+                {"stage_ms",
+                 {{"segmentation", r.ms.segmentation},
+                  {"texture", r.ms.texture},
+                  {"seeds", r.ms.seeds},
+                  {"vision_spreading", r.ms.visionSpreading},
+                  {"spectral_spreading", r.ms.spectralSpreading},
+                  {"total", r.ms.total}}}};
+    out.milliseconds = elapsedMs(start);
+    return out;
+  }
+
+ private:
+  SpreadingDetector detector_;
+  std::string name_ = "spreading";
+};
+
 std::string indexList() {
   std::string names;
   for (spectral::IndexKind k : spectral::allIndices())
@@ -221,6 +261,7 @@ std::unique_ptr<Detector> makeDetector(std::string_view spec, const DetectorConf
   if (s.empty()) badSpec(spec, "empty method spec");
   if (s.rfind("index:", 0) == 0) return makeIndexSpec(spec, s.substr(6), config);
   if (s == "seed" || s.rfind("seed@", 0) == 0) return makeSeedSpec(spec, s.substr(4), config);
+  if (s == "spreading") return std::make_unique<SpreadingMethod>(config.spreading);
   if (s == "index") badSpec(spec, "give the index, e.g. index:ndvi");
   badSpec(spec, "unknown method");
 }

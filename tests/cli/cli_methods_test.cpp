@@ -5,8 +5,20 @@
 namespace sylva::test {
 namespace {
 
-using CliMethods = CliTest;
 namespace fs = std::filesystem;
+
+class CliMethods : public CliTest {
+ protected:
+  // `sylva detect vegetation` on the rgb+nir pair `files` with `extra` options, into `out`.
+  CliResult detectOn(const std::vector<std::string>& files, const std::vector<std::string>& extra,
+                     const std::string& out) const {
+    std::vector<std::string> args = {"detect", "vegetation", "--input", files[0], files[1], "--layout", "rgb+nir"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    args.push_back("--out");
+    args.push_back(out);
+    return run(args);
+  }
+};
 
 // The failure contract of a bad option: exit 1, exactly one error line containing `words`, and
 // nothing written at `output`.
@@ -48,14 +60,7 @@ TEST_F(CliMethods, DetectWithASpecAndDebugImages) {
 
 TEST_F(CliMethods, DetectRejectsBadSpecsAndConflictingOptions) {
   const auto a = writeRgbNir("a");
-  const std::vector<std::string> base = {"detect", "vegetation", "--input", a[0], a[1], "--layout", "rgb+nir"};
-  auto with = [&](std::vector<std::string> extra, const std::string& out) {
-    std::vector<std::string> args = base;
-    args.insert(args.end(), extra.begin(), extra.end());
-    args.push_back("--out");
-    args.push_back(out);
-    return run(args);
-  };
+  auto with = [&](const std::vector<std::string>& extra, const std::string& out) { return detectOn(a, extra, out); };
   expectUsageError(with({"--method", "index:foo"}, path("o1")), {"--method", "index:foo", "valid:", "spreading"},
                    path("o1"));
   expectUsageError(with({"--method", "watershed"}, path("o2")), {"--method", "watershed", "valid:"}, path("o2"));
@@ -68,14 +73,15 @@ TEST_F(CliMethods, DetectRejectsBadSpecsAndConflictingOptions) {
 TEST_F(CliMethods, EvalMethodsSideBySidePerSuperpixel) {
   const std::string spec = writeTwoItemDataset();
   const CliResult r = run({"eval", "vegetation", "--dataset", spec, "--methods", "index:ndvi,seed@0.9/0.9,index:exg",
-                           "--protocol", "superpixel", "--sp-min-size", "10", "--out", path("R.json"), "--quiet"});
+                           "--protocol", "superpixel", "--sp-sigma", "0", "--sp-min-size", "10", "--out", path("R.json"), "--quiet"});
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json ev = readJson(path("R.json"));
   EXPECT_EQ(ev["protocol"], "superpixel");
   EXPECT_EQ(ev["unit"], "superpixels");
   EXPECT_EQ(ev["superpixel_params"]["min_size"].get<int>(), 10);
+  EXPECT_DOUBLE_EQ(ev["superpixel_params"]["sigma"].get<double>(), 0.0);
   ASSERT_EQ(ev["items"].size(), 2u);
-  // The halves are uniform: two superpixels per image, one vegetation, one not.
+  // The halves are uniform and unsmoothed (sigma 0): two superpixels per image, one vegetation.
   for (const auto& it : ev["items"]) {
     EXPECT_EQ(it["superpixels"].get<int>(), 2) << it;
     EXPECT_EQ(it["positives"].get<int>(), 1) << it;
@@ -113,7 +119,7 @@ TEST_F(CliMethods, EvalMethodsPerPixelAndPredPerSuperpixel) {
   // --pred keeps working, and can score saved masks per superpixel too.
   ASSERT_EQ(run({"detect", "vegetation", "--dataset", spec, "--out", path("out"), "--quiet"}).code, 0);
   const CliResult e = run({"eval", "vegetation", "--dataset", spec, "--pred", path("out"), "--protocol",
-                           "superpixel", "--sp-min-size", "10", "--out", path("S.json"), "--quiet"});
+                           "superpixel", "--sp-sigma", "0", "--sp-min-size", "10", "--out", path("S.json"), "--quiet"});
   ASSERT_EQ(e.code, 0) << e.err;
   const nlohmann::json sv = readJson(path("S.json"));
   EXPECT_EQ(sv["protocol"], "superpixel");
@@ -158,6 +164,83 @@ TEST_F(CliMethods, EvalMethodFailingOnAnItemSkipsOnlyThatPair) {
   EXPECT_EQ(ev["methods"][0]["count"].get<int>(), 0);
   EXPECT_EQ(ev["methods"][0]["errors"].size(), 1u);
   EXPECT_EQ(ev["methods"][1]["count"].get<int>(), 1);
+}
+
+TEST_F(CliMethods, DetectSpreadingWritesIntermediateProducts) {
+  ASSERT_EQ(run({"synth", "--out", path("scenes"), "--count", "1", "--lighting", "good", "--size", "96x64",
+                 "--active-nir", "--seed", "2", "--quiet"})
+                .code,
+            0);
+  const CliResult r = run({"detect", "vegetation", "--dataset", "synthetic:" + path("scenes"), "--method",
+                           "spreading", "--debug-images", "--set", "spreading.spreadScale=1.8", "--set",
+                           "autoSpreadScale=false", "--out", path("out"), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string id = "good_001";
+  for (const char* name : {"mask", "seed", "vision", "spectral"}) {
+    const cv::Mat m = cv::imread(path("out/" + id + "_" + name + ".png"), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(m.type(), CV_8UC1) << name;
+    EXPECT_EQ(m.size(), cv::Size(96, 64)) << name;
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(m, &lo, &hi);
+    EXPECT_TRUE((lo == 0 || lo == 255) && (hi == 0 || hi == 255)) << name;  // 0/255 masks
+  }
+  // Seeds are part of the final mask (sVeg starts as SEEDS and only grows).
+  const cv::Mat seed = cv::imread(path("out/" + id + "_seed.png"), cv::IMREAD_UNCHANGED);
+  const cv::Mat mask = cv::imread(path("out/" + id + "_mask.png"), cv::IMREAD_UNCHANGED);
+  EXPECT_EQ(cv::countNonZero(seed & ~mask), 0);
+  const cv::Mat texture = cv::imread(path("out/" + id + "_texture.tiff"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(texture.type(), CV_32FC1);
+  EXPECT_EQ(cv::imread(path("out/" + id + "_texture.png"), cv::IMREAD_UNCHANGED).type(), CV_8UC3);
+  EXPECT_EQ(cv::imread(path("out/" + id + "_overlay.png"), cv::IMREAD_UNCHANGED).type(), CV_8UC3);
+  EXPECT_FALSE(fs::exists(path("out/" + id + "_score.tiff")));  // spreading has no score map
+
+  const nlohmann::json rep = readJson(path("out/report.json"));
+  EXPECT_EQ(rep["method"], "spreading");
+  EXPECT_EQ(rep["parameters"]["method"], "spreading");
+  EXPECT_DOUBLE_EQ(rep["parameters"]["spreading"]["spreadScale"].get<double>(), 1.8);
+  const nlohmann::json& item = rep["items"][0];
+  EXPECT_GE(item["iterations"].get<int>(), 1);
+  EXPECT_DOUBLE_EQ(item["spread_scale"].get<double>(), 1.8);
+  for (const char* stage : {"segmentation", "texture", "seeds", "vision_spreading", "spectral_spreading", "total"})
+    EXPECT_TRUE(item["stage_ms"][stage].is_number()) << stage;
+  EXPECT_TRUE(rep["metrics"]["pooled"]["iou"].is_number());  // synthetic scenes have truth
+}
+
+TEST_F(CliMethods, SpreadingParameterErrors) {
+  const auto a = writeRgbNir("a");
+  auto with = [&](const std::vector<std::string>& extra, const std::string& out) { return detectOn(a, extra, out); };
+  expectUsageError(with({"--method", "spreading", "--set", "spreading.noSuchKey=1"}, path("o1")),
+                   {"--set", "noSuchKey"}, path("o1"));
+  expectUsageError(with({"--method", "spreading", "--set", "spreadScale"}, path("o2")), {"--set", "KEY=VALUE"},
+                   path("o2"));
+  expectUsageError(with({"--method", "spreading", "--set", "w1=0.9"}, path("o3")), {"--set", "w1"}, path("o3"));
+  expectUsageError(with({"--method", "index:ndvi", "--set", "spreadScale=2"}, path("o4")),
+                   {"--set", "only applies with --method spreading"}, path("o4"));
+  expectUsageError(with({"--method", "spreading", "--params", path("missing.json")}, path("o5")),
+                   {"missing.json"}, path("o5"));
+  std::ofstream(path("bad.json")) << "{\"spreading\": {\"tauUp\": \"high\"}}";
+  expectUsageError(with({"--method", "spreading", "--params", path("bad.json")}, path("o6")),
+                   {"bad.json", "tauUp"}, path("o6"));
+}
+
+TEST_F(CliMethods, EvalMethodsWithSpreadingAndAParamsFile) {
+  ASSERT_EQ(run({"synth", "--out", path("scenes"), "--count", "1", "--lighting", "all", "--size", "96x64",
+                 "--active-nir", "--quiet"})
+                .code,
+            0);
+  std::ofstream(path("p.json")) << "{\"spreading\": {\"spreadScale\": 2.0, \"autoSpreadScale\": false}}";
+  const CliResult r = run({"eval", "vegetation", "--dataset", "synthetic:" + path("scenes"), "--methods",
+                           "index:ndvi,spreading", "--params", path("p.json"), "--out", path("R.json"), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json ev = readJson(path("R.json"));
+  EXPECT_EQ(ev["protocol"], "superpixel");  // the default with --methods
+  ASSERT_EQ(ev["methods"].size(), 2u);
+  EXPECT_EQ(ev["methods"][1]["name"], "spreading");
+  EXPECT_DOUBLE_EQ(ev["methods"][1]["parameters"]["spreading"]["spreadScale"].get<double>(), 2.0);
+  EXPECT_EQ(ev["methods"][1]["count"].get<int>(), 5);
+  EXPECT_EQ(ev["table"]["groups"].size(), 6u);  // five lighting groups + all
+  EXPECT_NE(r.out.find("spreading"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("over-exposure"), std::string::npos) << r.out;
 }
 
 }  // namespace

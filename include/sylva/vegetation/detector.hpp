@@ -23,7 +23,9 @@
 //   seed                    the two-index rule of §6.4 step 1 (NDVI >= 0.429 AND MNDVI >= 0.961)
 //   seed@TAU/ETA            the same rule with other thresholds
 //   spreading               the spreading detector of §6.4 (vegetation/spreading_detector.hpp),
-//                           parameters from DetectorConfig::spreading
+//                           parameters from DetectorConfig::spreading (a params file and
+//                           `--set spreading.key=value` overrides in the CLI); debug images
+//                           "seed", "vision", "spectral" (masks) and "texture" (T_R map, [0, 1])
 // Thresholds are finite decimal numbers ("0.3", "-0.05", "1e-2"). The two-value forms use '/'
 // because ',' separates specs in lists.
 #pragma once
@@ -40,6 +42,7 @@
 #include "sylva/core/multispectral_image.hpp"
 #include "sylva/spectral/indices.hpp"
 #include "sylva/vegetation/index_detector.hpp"
+#include "sylva/vegetation/spreading_detector.hpp"
 
 namespace sylva::vegetation {
 
@@ -68,12 +71,11 @@ class Detector {
   virtual VegetationDetection detect(const MultispectralImage& image) const = 0;
 };
 
-// What a spec does not say: index parameters (all index methods), spreading parameters.
+// What a spec does not say: index parameters (index and seed methods), spreading parameters
+// (the spreading method; it keeps its own SpreadingParams::indexParams).
 struct DetectorConfig {
   spectral::IndexParams indexParams;
-  // Spreading parameters as a JSON object in the shape of the spreading parameter file; keys that
-  // are not given keep their defaults. Unknown keys are an Error naming them.
-  nlohmann::json spreading = nlohmann::json::object();
+  SpreadingParams spreading;
 };
 
 // A threshold choice for an index method.
