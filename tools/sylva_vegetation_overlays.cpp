@@ -5,13 +5,16 @@
 //   green = vegetation found (TP), red = false vegetation (FP), blue = vegetation missed (FN),
 //   uncoloured = correct background (TN).
 //
-//   build/bin/sylva_vegetation_overlays CWFID_DIR OUT_DIR [METHODS [TILE_WIDTH]]
-//   e.g. build/bin/sylva_vegetation_overlays ../shared/data/cwfid docs/images index:ndvi,spreading 160
+//   build/bin/sylva_vegetation_overlays CWFID_DIR OUT_DIR [--methods LIST] [--width PX]
+//                                       [--cwfid-set KEY=VALUE ...] [--synth-set KEY=VALUE ...]
+//   e.g. build/bin/sylva_vegetation_overlays ../shared/data/cwfid docs/images --cwfid-set useMndvi=false
 //
+// --cwfid-set / --synth-set override spreading parameters for that half only (CWFID's camera has no
+// active NIR source, and §6.5 says MNDVI is then no longer useful).
 // CWFID: the images at positions 0, n/5, 2n/5, 3n/5, 4n/5 of the sorted dataset (layout cwfid,
 // shown as colour infrared: NIR -> red, red -> green and blue). Synthetic: seeds 1..5 at 320x240
 // with the active NIR source (the "led" half of the robustness study), gamma-encoded for display.
-// Default parameters for every method (the shipped ones), nothing tuned per image.
+// Otherwise default parameters for every method (the shipped ones), nothing tuned per image.
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -21,6 +24,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "sylva/core/error.hpp"
 #include "sylva/io/atomic_write.hpp"
 #include "sylva/io/dataset.hpp"
 #include "sylva/synth/scene.hpp"
@@ -104,15 +108,37 @@ void writePanel(const std::filesystem::path& path, const std::vector<cv::Mat>& r
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 3 || argc > 5) {
-    std::fprintf(stderr, "usage: sylva_vegetation_overlays CWFID_DIR OUT_DIR [METHODS [TILE_WIDTH]]\n"
+  if (argc < 3) {
+    std::fprintf(stderr, "usage: sylva_vegetation_overlays CWFID_DIR OUT_DIR [--methods LIST] [--width PX]\n"
+                         "       [--cwfid-set KEY=VALUE ...] [--synth-set KEY=VALUE ...]\n"
                          "example: build/bin/sylva_vegetation_overlays ../shared/data/cwfid docs/images\n");
     return 2;
   }
   try {
     const std::filesystem::path out = argv[2];
-    const auto methods = sylva::vegetation::makeDetectors(argc >= 4 ? argv[3] : "index:ndvi,spreading");
-    const int width = argc == 5 ? std::stoi(argv[4]) : 160;
+    std::string methodList = "index:ndvi,spreading";
+    int width = 160;
+    sylva::vegetation::DetectorConfig cwfidConfig, synthConfig;
+    for (int a = 3; a < argc; ++a) {
+      const std::string arg = argv[a];
+      if (a + 1 >= argc) throw sylva::Error(arg, "needs a value");
+      const std::string value = argv[++a];
+      const auto eq = value.find('=');
+      if (arg == "--methods") {
+        methodList = value;
+      } else if (arg == "--width") {
+        width = std::stoi(value);
+      } else if ((arg == "--cwfid-set" || arg == "--synth-set") && eq != std::string::npos) {
+        (arg == "--cwfid-set" ? cwfidConfig : synthConfig)
+            .spreading.applyOverride(value.substr(0, eq), value.substr(eq + 1));
+      } else {
+        throw sylva::Error(arg, "unknown option or bad value '" + value + "'");
+      }
+    }
+    cwfidConfig.spreading.validate();
+    synthConfig.spreading.validate();
+    const auto methods = sylva::vegetation::makeDetectors(methodList, cwfidConfig);
+    const auto synthMethods = sylva::vegetation::makeDetectors(methodList, synthConfig);
 
     const sylva::io::Dataset cwfid = sylva::io::openDataset(std::string("cwfid:") + argv[1]);
     std::vector<cv::Mat> rows;
@@ -134,7 +160,7 @@ int main(int argc, char** argv) {
         p.lighting = l;
         p.activeNir = true;
         const sylva::synth::Scene s = sylva::synth::generateScene(p);
-        rows.push_back(row(s.image, s.vegetationMask, true, methods, "", width));
+        rows.push_back(row(s.image, s.vegetationMask, true, synthMethods, "", width));
       }
       writePanel(out / ("veg_synth_" + std::string(sylva::synth::lightingName(l)) + ".png"), rows);
     }

@@ -154,7 +154,7 @@ class SpreadingMethod final : public Detector {
                  {"texture", std::move(r.textureConfidence), 0.0, 1.0}};
     auto finiteOrNull = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
     out.info = {{"iterations", r.iterations},
-                {"superpixels", r.superpixels.count},
+                {"spreading_superpixels", r.superpixels.count},
                 {"spread_scale", r.spreadScaleUsed},
                 {"lighting", r.lighting == Lighting::Good ? "good" : "harsh"},
                 {"rgb_only", r.rgbOnly},
