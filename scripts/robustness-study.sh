@@ -7,7 +7,8 @@
 #
 # Usage: scripts/robustness-study.sh [OUT]       (default OUT = robustness-out)
 # Environment: SYLVA (binary, default build/bin/sylva), COUNT (100), SIZE (320x240), SEED (1),
-#              METHODS (index:ndvi,index:mndvi,index:vinorm,spreading), PROTOCOLS ("superpixel pixel").
+#              METHODS (index:ndvi,index:mndvi,index:vinorm,spreading,spreading@useMndvi=false),
+#              PROTOCOLS ("superpixel pixel").
 # Writes OUT/{sun,led}/scenes/ (the datasets), OUT/{sun,led}/<protocol>.json (eval reports) and
 # OUT/{sun,led}/<protocol>.txt (the printed tables). The scenes take ~250 KB each on disk.
 set -euo pipefail
@@ -17,7 +18,7 @@ OUT=${1:-robustness-out}
 COUNT=${COUNT:-100}
 SIZE=${SIZE:-320x240}
 SEED=${SEED:-1}
-METHODS=${METHODS:-index:ndvi,index:mndvi,index:vinorm,spreading}
+METHODS=${METHODS:-index:ndvi,index:mndvi,index:vinorm,spreading,spreading@useMndvi=false}
 PROTOCOLS=${PROTOCOLS:-superpixel pixel}
 
 for light in sun led; do

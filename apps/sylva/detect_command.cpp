@@ -63,7 +63,8 @@ vegetation::IndexDetectorParams detectorParams(const DetectOptions& o) {
 // `--method index` takes its index and threshold from --index / --threshold / --seed; any other
 // method is a spec of vegetation/detector.hpp, which says everything itself.
 std::unique_ptr<vegetation::Detector> makeMethod(const DetectOptions& o) {
-  if (o.spreading.given() && o.method != "spreading")
+  const bool spreading = o.method == "spreading" || o.method.rfind("spreading@", 0) == 0;
+  if (o.spreading.given() && !spreading)
     throw Error(o.spreading.paramsOpt->count() ? "--params" : "--set", "only applies with --method spreading");
   if (o.method == "index") return vegetation::makeIndexDetector(detectorParams(o));
   for (const CLI::Option* opt : o.indexOnly)
@@ -72,7 +73,7 @@ std::unique_ptr<vegetation::Detector> makeMethod(const DetectOptions& o) {
                                        "' sets the index and threshold itself)");
   vegetation::DetectorConfig config;
   config.indexParams = o.indexParams;
-  if (o.method == "spreading") config.spreading = spreadingParams(o.spreading);
+  if (spreading) config.spreading = spreadingParams(o.spreading);
   try {
     return vegetation::makeDetector(o.method, config);
   } catch (const Error& e) {
@@ -160,7 +161,7 @@ void registerDetectCommand(CLI::App& app, Context& ctx) {
       "colour-mapped) and, for spreading, <id>_seed.png, <id>_vision.png, <id>_spectral.png (masks),\n"
       "<id>_texture.tiff/.png (texture confidence).\n"
       "Method specs: index:NAME (default threshold), index:NAME@T, index:NAME@otsu, index:vinorm@M/N,\n"
-      "seed, seed@TAU/ETA, spreading (docs/cli.md).\n"
+      "seed, seed@TAU/ETA, spreading, spreading@KEY=VALUE[/KEY=VALUE...] (docs/cli.md).\n"
       "A bad item prints one 'sylva: error: <file>: <problem>' line and is skipped; the exit code is\n"
       "then 2.\n\n"
       "Examples:\n"

@@ -78,7 +78,7 @@ void runMethodsEval(const EvalOptions& o, eval::Protocol protocol, Context& ctx)
   config.indexParams = o.indexParams;
   const bool hasSpreading = std::any_of(specs.begin(), specs.end(), [](std::string s) {
     std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    return s == "spreading";
+    return s == "spreading" || s.rfind("spreading@", 0) == 0;
   });
   if (o.spreading.given() && !hasSpreading)
     throw Error(o.spreading.paramsOpt->count() ? "--params" : "--set", "only applies when --methods has spreading");

@@ -140,7 +140,7 @@ class ViNormMethod final : public Detector {
 // The spreading detector of §6.4; its intermediate masks and texture map become debug images.
 class SpreadingMethod final : public Detector {
  public:
-  explicit SpreadingMethod(SpreadingParams p) : detector_(std::move(p)) {}
+  SpreadingMethod(SpreadingParams p, std::string name) : detector_(std::move(p)), name_(std::move(name)) {}
   const std::string& name() const noexcept override { return name_; }
   json parameters() const override { return {{"method", "spreading"}, {"spreading", toJson(detector_.params())}}; }
   VegetationDetection detect(const MultispectralImage& image) const override {
@@ -174,8 +174,43 @@ class SpreadingMethod final : public Detector {
 
  private:
   SpreadingDetector detector_;
-  std::string name_ = "spreading";
+  std::string name_;
 };
+
+// "spreading" or "spreading@KEY=VALUE/KEY=VALUE..." (keys as SpreadingParams::applyOverride takes
+// them, case-sensitive, applied over config.spreading).
+std::unique_ptr<Detector> makeSpreadingSpec(std::string_view spec, const DetectorConfig& config) {
+  SpreadingParams p = config.spreading;
+  std::string name = "spreading";
+  if (spec.size() > 9) {
+    const std::string rest(spec.substr(10));  // after "spreading@"
+    if (rest.empty()) badSpec(spec, "expected spreading@KEY=VALUE[/KEY=VALUE...]");
+    std::string joined;
+    for (std::size_t pos = 0; pos <= rest.size();) {
+      const std::size_t slash = std::min(rest.find('/', pos), rest.size());
+      const std::string kv = rest.substr(pos, slash - pos);
+      const auto eq = kv.find('=');
+      if (eq == std::string::npos || eq == 0 || eq + 1 == kv.size())
+        badSpec(spec, "expected KEY=VALUE after 'spreading@', got '" + kv + "'");
+      try {
+        p.applyOverride(kv.substr(0, eq), kv.substr(eq + 1));
+      } catch (const Error& e) {
+        throw Error(std::string(spec), e.what());
+      }
+      const std::string key = kv.substr(0, eq).rfind("spreading.", 0) == 0 ? kv.substr(10, eq - 10) : kv.substr(0, eq);
+      joined += (joined.empty() ? "" : "/") + key + "=" + kv.substr(eq + 1);
+      pos = slash + 1;
+    }
+    name += "@" + joined;
+  }
+  try {
+    p.validate();
+  } catch (const Error& e) {
+    if (name == "spreading") throw;  // a bad base configuration: its field is the subject
+    throw Error(std::string(spec), e.what());
+  }
+  return std::make_unique<SpreadingMethod>(std::move(p), std::move(name));
+}
 
 std::string indexList() {
   std::string names;
@@ -253,7 +288,7 @@ IndexThreshold defaultIndexThreshold(spectral::IndexKind kind) {
 
 std::string detectorSpecSummary() {
   return "index:NAME, index:NAME@T, index:NAME@otsu (NAME: " + indexList() +
-         "), index:vinorm@M/N, seed, seed@TAU/ETA, spreading";
+         "), index:vinorm@M/N, seed, seed@TAU/ETA, spreading, spreading@KEY=VALUE[/KEY=VALUE...]";
 }
 
 std::unique_ptr<Detector> makeDetector(std::string_view spec, const DetectorConfig& config) {
@@ -261,7 +296,7 @@ std::unique_ptr<Detector> makeDetector(std::string_view spec, const DetectorConf
   if (s.empty()) badSpec(spec, "empty method spec");
   if (s.rfind("index:", 0) == 0) return makeIndexSpec(spec, s.substr(6), config);
   if (s == "seed" || s.rfind("seed@", 0) == 0) return makeSeedSpec(spec, s.substr(4), config);
-  if (s == "spreading") return std::make_unique<SpreadingMethod>(config.spreading);
+  if (s == "spreading" || s.rfind("spreading@", 0) == 0) return makeSpreadingSpec(spec, config);
   if (s == "index") badSpec(spec, "give the index, e.g. index:ndvi");
   badSpec(spec, "unknown method");
 }

@@ -230,12 +230,18 @@ TEST_F(CliMethods, EvalMethodsWithSpreadingAndAParamsFile) {
             0);
   std::ofstream(path("p.json")) << "{\"spreading\": {\"spreadScale\": 2.0, \"autoSpreadScale\": false}}";
   const CliResult r = run({"eval", "vegetation", "--dataset", "synthetic:" + path("scenes"), "--methods",
-                           "index:ndvi,spreading", "--params", path("p.json"), "--out", path("R.json"), "--quiet"});
+                           "index:ndvi,spreading,spreading@useMndvi=false", "--params", path("p.json"), "--out",
+                           path("R.json"), "--quiet"});
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json ev = readJson(path("R.json"));
   EXPECT_EQ(ev["protocol"], "superpixel");  // the default with --methods
-  ASSERT_EQ(ev["methods"].size(), 2u);
+  ASSERT_EQ(ev["methods"].size(), 3u);
   EXPECT_EQ(ev["methods"][1]["name"], "spreading");
+  EXPECT_EQ(ev["methods"][2]["name"], "spreading@useMndvi=false");
+  // The inline override sits on top of the file.
+  EXPECT_FALSE(ev["methods"][2]["parameters"]["spreading"]["useMndvi"].get<bool>());
+  EXPECT_DOUBLE_EQ(ev["methods"][2]["parameters"]["spreading"]["spreadScale"].get<double>(), 2.0);
+  EXPECT_TRUE(ev["methods"][1]["parameters"]["spreading"]["useMndvi"].get<bool>());
   EXPECT_DOUBLE_EQ(ev["methods"][1]["parameters"]["spreading"]["spreadScale"].get<double>(), 2.0);
   EXPECT_EQ(ev["methods"][1]["count"].get<int>(), 5);
   EXPECT_EQ(ev["table"]["groups"].size(), 6u);  // five lighting groups + all

@@ -152,6 +152,31 @@ TEST(DetectorSpec, ListsParseInOrderAndRejectDuplicatesAndEmptyEntries) {
   }
 }
 
+TEST(DetectorSpec, SpreadingWithInlineOverrides) {
+  EXPECT_EQ(makeDetector("spreading")->name(), "spreading");
+  const auto d = makeDetector("spreading@useMndvi=false/spreading.spreadScale=1.8");
+  EXPECT_EQ(d->name(), "spreading@useMndvi=false/spreadScale=1.8");
+  const nlohmann::json p = d->parameters();
+  EXPECT_EQ(p["method"], "spreading");
+  EXPECT_FALSE(p["spreading"]["useMndvi"].get<bool>());
+  EXPECT_DOUBLE_EQ(p["spreading"]["spreadScale"].get<double>(), 1.8);
+  // Overrides sit on top of the configuration's parameters.
+  DetectorConfig c;
+  c.spreading.tauUp = 0.5;
+  EXPECT_DOUBLE_EQ(makeDetector("spreading@useMndvi=false", c)->parameters()["spreading"]["tauUp"].get<double>(), 0.5);
+  // Both variants can run side by side (distinct names).
+  EXPECT_EQ(makeDetectors("spreading,spreading@useMndvi=false").size(), 2u);
+  for (const char* bad : {"spreading@", "spreading@useMndvi", "spreading@noSuchKey=1", "spreading@w1=0.9",
+                          "spreading@tauUp=high"}) {
+    try {
+      makeDetector(bad);
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.subject(), bad);
+    }
+  }
+}
+
 TEST(DetectorSpec, MissingBandIsAnErrorFromDetect) {
   MultispectralImage rgb({4, 4}, 255);
   for (Band b : {Band::Red, Band::Green, Band::Blue}) rgb.setBand(b, cv::Mat(4, 4, CV_8U, cv::Scalar(50)));

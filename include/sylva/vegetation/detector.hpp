@@ -26,6 +26,9 @@
 //                           parameters from DetectorConfig::spreading (a params file and
 //                           `--set spreading.key=value` overrides in the CLI); debug images
 //                           "seed", "vision", "spectral" (masks) and "texture" (T_R map, [0, 1])
+//   spreading@K=V[/K=V...]  the same with SpreadingParams overrides on top of the configuration
+//                           (keys as SpreadingParams::applyOverride takes them, case-sensitive),
+//                           e.g. spreading@useMndvi=false, spreading@spreadScale=1.8/autoSpreadScale=false
 // Thresholds are finite decimal numbers ("0.3", "-0.05", "1e-2"). The two-value forms use '/'
 // because ',' separates specs in lists.
 #pragma once
