@@ -34,5 +34,8 @@ CLI::App* benchGroup(CLI::App& app);
 
 void registerFeaturesCommand(CLI::App& app, Context& ctx);
 void registerBenchTextureCommand(CLI::App& app, Context& ctx);
+void registerTrainStructureCommand(CLI::App& app, Context& ctx);
+void registerClassifyCommand(CLI::App& app, Context& ctx);
+void registerEvalCloudCommand(CLI::App& app, Context& ctx);  // after registerEvalCommand
 
 }  // namespace sylva::cli

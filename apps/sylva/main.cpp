@@ -42,6 +42,9 @@ int main(int argc, char** argv) {
   sylva::cli::registerBenchCommand(app, ctx);
   sylva::cli::registerFeaturesCommand(app, ctx);
   sylva::cli::registerBenchTextureCommand(app, ctx);
+  sylva::cli::registerTrainStructureCommand(app, ctx);
+  sylva::cli::registerClassifyCommand(app, ctx);
+  sylva::cli::registerEvalCloudCommand(app, ctx);
   app.require_subcommand(1);
 
   try {

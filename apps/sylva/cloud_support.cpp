@@ -1,0 +1,93 @@
+#include "cloud_support.hpp"
+
+#include <chrono>
+
+#include "sylva/core/error.hpp"
+
+namespace sylva::cli {
+
+io::CloudSplit resolveSplit(const std::string& text, const io::CloudDataset& ds, bool training) {
+  if (text != "auto") return io::parseCloudSplit(text);
+  if (ds.kind != "oakland") return io::CloudSplit::All;
+  return training ? io::CloudSplit::Train : io::CloudSplit::Test;
+}
+
+CloudModel CloudModel::load(const std::filesystem::path& path, const std::string& method) {
+  if (!std::filesystem::is_regular_file(path)) throw Error(path.string(), "model file not found");
+  const std::string found = terrain::cloudModelMethod(path);
+  if (found != method)
+    throw Error(path.string(), "model was trained with --method " + found + ", not " + method);
+  CloudModel m;
+  m.method_ = method;
+  if (method == "structure")
+    m.structure_ = std::make_shared<terrain::StructureClassifier>(terrain::StructureClassifier::load(path));
+  else if (method == "lalonde")
+    m.lalonde_ = std::make_shared<terrain::LalondeClassifier>(terrain::LalondeClassifier::load(path));
+  else
+    throw Error("--method", "expected structure or lalonde, got '" + method + "'");
+  return m;
+}
+
+terrain::CloudClassification CloudModel::classify(const PointCloud& cloud) const {
+  return structure_ ? structure_->classify(cloud) : lalonde_->classify(cloud);
+}
+
+const io::LabelGrouping& CloudModel::grouping() const {
+  return structure_ ? structure_->grouping() : lalonde_->grouping();
+}
+
+cv::Mat cellClassImage(const io::RangeImage& ri, const std::vector<int>& classOfPoint) {
+  cv::Mat out(ri.index.size(), CV_32S, cv::Scalar(-1));
+  for (int r = 0; r < ri.index.rows; ++r) {
+    const int* idx = ri.index.ptr<int>(r);
+    int* o = out.ptr<int>(r);
+    for (int c = 0; c < ri.index.cols; ++c)
+      if (idx[c] >= 0) o[c] = classOfPoint[static_cast<std::size_t>(idx[c])];
+  }
+  return out;
+}
+
+terrain::CloudClassification classifyCloud(const CloudModel& model, const PointCloud& fileOrder,
+                                           io::CloudLayout organise, cv::Mat* cellClass) {
+  if (organise == io::CloudLayout::Unorganised) return model.classify(fileOrder);
+  const auto t0 = std::chrono::steady_clock::now();
+  const io::RangeImage ri = io::ousterRangeImage(fileOrder);
+  const double organiseMs =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  terrain::CloudClassification cells = model.classify(ri.organised);
+  terrain::CloudClassification out;
+  out.classNames = cells.classNames;
+  out.classColors = cells.classColors;
+  out.stageMs.emplace_back("organise", organiseMs);
+  out.stageMs.insert(out.stageMs.end(), cells.stageMs.begin(), cells.stageMs.end());
+  out.classOfPoint.assign(fileOrder.size(), terrain::kUnclassified);
+  const int cols = ri.index.cols;
+  for (int r = 0; r < ri.index.rows; ++r) {
+    const int* idx = ri.index.ptr<int>(r);
+    for (int c = 0; c < cols; ++c)
+      if (idx[c] >= 0)
+        out.classOfPoint[static_cast<std::size_t>(idx[c])] =
+            cells.classOfPoint[static_cast<std::size_t>(r) * cols + c];
+  }
+  if (cellClass) *cellClass = cellClassImage(ri, out.classOfPoint);
+  return out;
+}
+
+cv::Mat renderClassStrip(const cv::Mat& cellClass, const std::vector<cv::Vec3b>& colors, int rowScale) {
+  cv::Mat out(cellClass.rows * rowScale, cellClass.cols, CV_8UC3);
+  for (int r = 0; r < cellClass.rows; ++r) {
+    const int* cls = cellClass.ptr<int>(r);
+    for (int s = 0; s < rowScale; ++s) {
+      cv::Vec3b* o = out.ptr<cv::Vec3b>(r * rowScale + s);
+      for (int c = 0; c < cellClass.cols; ++c) {
+        const int k = cls[c];
+        o[c] = k >= 0 && k < static_cast<int>(colors.size()) ? colors[static_cast<std::size_t>(k)]
+               : k == -2                                      ? cv::Vec3b(128, 128, 128)
+                                                              : cv::Vec3b(0, 0, 0);
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace sylva::cli

@@ -1,0 +1,51 @@
+// Helpers shared by `sylva train structure`, `sylva classify cloud` and `sylva eval cloud`:
+// dataset split defaults, a model of either method behind one call, Ouster organisation, label
+// rendering.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "sylva/io/cloud_dataset.hpp"
+#include "sylva/io/label_grouping.hpp"
+#include "sylva/io/range_image.hpp"
+#include "sylva/terrain/lalonde_classifier.hpp"
+#include "sylva/terrain/structure_classifier.hpp"
+
+namespace sylva::cli {
+
+// "auto" -> train: Train for oakland, All otherwise; evaluate: Test for oakland, All otherwise.
+io::CloudSplit resolveSplit(const std::string& text, const io::CloudDataset& ds, bool training);
+
+// A trained model of either method.
+class CloudModel {
+ public:
+  // Throws sylva::Error(path, ...) when the file's method differs from `method`.
+  static CloudModel load(const std::filesystem::path& path, const std::string& method);
+  terrain::CloudClassification classify(const PointCloud& cloud) const;
+  const io::LabelGrouping& grouping() const;
+  const std::string& method() const noexcept { return method_; }
+
+ private:
+  std::string method_;
+  std::shared_ptr<terrain::StructureClassifier> structure_;
+  std::shared_ptr<terrain::LalondeClassifier> lalonde_;
+};
+
+// Classifies a file-order cloud. With organise = Ouster64 the scan is organised first
+// (io::ousterRangeImage) and the result mapped back to file order; `cellClass` (optional)
+// receives the rows x cols class image (CV_32S, -1 = no point / unclassified).
+terrain::CloudClassification classifyCloud(const CloudModel& model, const PointCloud& fileOrder,
+                                           io::CloudLayout organise, cv::Mat* cellClass = nullptr);
+
+// rows x cols class image -> BGR strip, each ring `rowScale` pixels tall; -1 black, -2 grey.
+cv::Mat renderClassStrip(const cv::Mat& cellClass, const std::vector<cv::Vec3b>& colors, int rowScale);
+
+// Per-cell class image of file-order per-point classes through an Ouster range image.
+cv::Mat cellClassImage(const io::RangeImage& ri, const std::vector<int>& classOfPoint);
+
+}  // namespace sylva::cli

@@ -1,0 +1,65 @@
+// Shared pieces of the terrain point-cloud classifiers (structure_classifier.hpp,
+// lalonde_classifier.hpp): the result type, the training-sample draw and the model-file header.
+//
+// Contract
+// - CloudClassification::classOfPoint has one entry per input point, in input order: the class
+//   index (0..K-1, into classNames) or kUnclassified (-1) for unusable points (no return,
+//   non-finite). Label files written by the CLI store kUnclassifiedLabel (65535) for those.
+// - Training samples (drawTrainingRows): for each class, at most `maxPerClass` of its points
+//   (0 = all) drawn uniformly without replacement with std::mt19937_64(seed); classes with fewer
+//   points keep all of them. Points with class < 0 (ignored by the grouping) are never drawn.
+//   The draw is a pure function of (classOfPoint, maxPerClass, seed).
+// - Model files are JSON documents with "format": "sylva-cloud-model", "version": 1 and
+//   "method": "structure" | "lalonde" (docs/formats.md "## terrain model files");
+//   cloudModelMethod(path) reads that field (throws sylva::Error(path, ...) otherwise).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "sylva/io/label_grouping.hpp"
+
+namespace sylva::terrain {
+
+inline constexpr int kUnclassified = -1;
+inline constexpr std::uint32_t kUnclassifiedLabel = 65535;
+inline constexpr const char* kCloudModelFormat = "sylva-cloud-model";
+
+struct CloudClassification {
+  std::vector<int> classOfPoint;
+  std::vector<std::string> classNames;
+  std::vector<cv::Vec3b> classColors;  // BGR, one per class
+  // Wall-clock milliseconds per stage ("segmentation", "eigen", ..., "classify"), in order.
+  std::vector<std::pair<std::string, double>> stageMs;
+  double totalMs() const;
+};
+
+// Progress messages from long training runs (one call per cloud); may be empty.
+using ProgressFn = std::function<void(const std::string&)>;
+
+std::vector<int> drawTrainingRows(const std::vector<int>& classOfPoint, int classCount,
+                                  std::size_t maxPerClass, std::uint64_t seed);
+
+// Class index per point from dataset ids: grouping.classOf(id), with kUnmapped / kIgnore -> -1.
+// Throws sylva::Error(subject, "label id N is not in grouping G") for unmapped ids, so a grouping
+// that misses an id of the data is noticed rather than silently dropping points.
+std::vector<int> classesOfLabels(const std::vector<std::uint32_t>& labels, const io::LabelGrouping& grouping,
+                                 const std::string& subject);
+
+std::string cloudModelMethod(const std::filesystem::path& path);
+
+// The grouping as stored in model files: {"name","source","classes":[{"name","color":[b,g,r]}],
+// "map":{"<id>": class index or -1}}; fromJson throws sylva::Error(subject, ...).
+nlohmann::json groupingToJson(const io::LabelGrouping& grouping);
+io::LabelGrouping groupingFromJson(const nlohmann::json& j, const std::string& subject);
+// Reads a model document and checks format / version / method; throws sylva::Error(path, ...).
+nlohmann::json readCloudModelDocument(const std::filesystem::path& path, const std::string& method);
+
+}  // namespace sylva::terrain

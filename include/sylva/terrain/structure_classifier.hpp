@@ -1,0 +1,86 @@
+// terrain::StructureClassifier — terrain classification from lidar structure (dissertation ch. 8):
+// graph segmentation of the scan (§8.2.1), NDVIER (§8.2.2.1, organised scans), conditional
+// same-segment local point statistics (§8.2.2.2), multi-scale eigen-features, segment shape and
+// height above the local ground (structure_features.hpp), classified per point by an RBF SVM
+// (§8.2.3, C = 75) or a random forest (sylva::ml).
+//
+// Contract
+// - train(clouds, grouping): every cloud's labels are dataset ids; grouping maps them to classes
+//   (ignored ids are left out). Features are computed per cloud, then at most maxSamplesPerClass
+//   points per class are drawn over all clouds together (cloud_model.hpp; the forest default
+//   draws 30000, the SVM 4000 — libsvm training is superlinear), and the ml classifier is fitted.
+//   Every class of the grouping needs at least one training point (else sylva::Error naming it).
+// - classify(cloud): per-point class (cloud_model.hpp), stage timings. The cloud must be of the
+//   same kind the feature parameters were trained for (an NDVIER model needs an organised scan).
+// - save(path): the JSON model document at `path` (parameters, grouping, classes, feature names)
+//   and the ml classifier at path + ".classifier" (+ its own ".json" sidecar, ml/classifier.hpp);
+//   load(path) reads both and checks the feature names agree. Errors: sylva::Error(path, ...).
+// - Deterministic for a seed; results identical for any thread count.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sylva/core/point_cloud.hpp"
+#include "sylva/io/label_grouping.hpp"
+#include "sylva/ml/classifier.hpp"
+#include "sylva/ml/forest.hpp"
+#include "sylva/ml/svm.hpp"
+#include "sylva/terrain/cloud_model.hpp"
+#include "sylva/terrain/structure_features.hpp"
+
+namespace sylva::terrain {
+
+enum class StructureLearner { Svm, Forest };
+const char* toString(StructureLearner learner) noexcept;
+StructureLearner parseStructureLearner(const std::string& text);  // "svm" | "forest"
+
+struct StructureClassifierParams {
+  StructureFeatureParams features;
+  StructureLearner learner = StructureLearner::Forest;
+  ml::SvmParams svm;        // defaults: RBF, C = 75, eps = 0.01 (§8.2.3)
+  ml::ForestParams forest;  // defaults: 100 trees, depth 20
+  std::size_t maxSamplesPerClass = 0;  // 0 = the learner's default (forest 30000, SVM 4000)
+  std::uint64_t seed = 1;
+  void validate() const;  // throws sylva::Error("structure.<field>", ...)
+  std::size_t samplesPerClass() const;
+};
+
+class StructureClassifier {
+ public:
+  explicit StructureClassifier(StructureClassifierParams params = {});
+  ~StructureClassifier();
+  StructureClassifier(StructureClassifier&&) noexcept;
+  StructureClassifier& operator=(StructureClassifier&&) noexcept;
+
+  void train(const std::vector<PointCloud>& clouds, const io::LabelGrouping& grouping,
+             const ProgressFn& progress = {});
+  CloudClassification classify(const PointCloud& cloud) const;
+
+  // The same two steps on features computed beforehand with params().features (so one feature
+  // pass can serve several groupings): labels[c] are the dataset ids of features[c]'s points.
+  void trainFeatures(const std::vector<const StructureFeatures*>& features,
+                     const std::vector<const std::vector<std::uint32_t>*>& labels,
+                     const io::LabelGrouping& grouping, const ProgressFn& progress = {});
+  CloudClassification classifyFeatures(const StructureFeatures& features) const;
+
+  bool trained() const noexcept { return static_cast<bool>(model_); }
+  const StructureClassifierParams& params() const noexcept { return params_; }
+  const io::LabelGrouping& grouping() const noexcept { return grouping_; }
+  const ml::Classifier& model() const;  // throws when untrained
+  std::size_t trainingSamples() const noexcept { return trainingSamples_; }
+
+  void save(const std::filesystem::path& path) const;
+  static StructureClassifier load(const std::filesystem::path& path);
+
+ private:
+  StructureClassifierParams params_;
+  io::LabelGrouping grouping_;
+  std::unique_ptr<ml::Classifier> model_;
+  std::size_t trainingSamples_ = 0;
+};
+
+}  // namespace sylva::terrain

@@ -1,0 +1,108 @@
+// Per-point features of the structure classifier (dissertation ch. 8): segments, multi-scale
+// covariance eigen-features, the "conditional" (same-segment) local point statistics, segment
+// shape statistics, height above the local ground and, for organised scans, NDVIER.
+//
+// Contract
+// - Input: a sylva::PointCloud in metres, z up. Unusable points (valid == 0, a non-finite
+//   coordinate, or exactly (0, 0, 0) — the "no return" record of Ouster / KITTI files) get NaN
+//   features and segment -1; every other point gets a row. Rows follow the input order.
+// - Segments (§8.2.1, Felzenszwalb-Huttenlocher):
+//     organised clouds: the range image (rows x cols of the grid, metres) with
+//       segmentation::segmentRangeImage, edge weight |r_i - r_j| (eq. 8.1), 8-connectivity,
+//       azimuth wrap; k = 1.5 m x vertices (the text's c = 150 read with ranges in centimetres),
+//       minSize = 100 (§8.2.1).
+//     unorganised clouds (Oakland): a symmetric k-NN graph (knn = 8 neighbours per point) with
+//       weight w = |p_i - p_j| + featureWeight * (|d linearity| + |d planarity| + |d scattering| +
+//       |d verticality|) / 4 at the first radius, segmented with segmentation::segmentGraph
+//       (k = graphK, minSize). The feature term plays the role of the range jump: a trunk standing
+//       on the ground touches it at lidar spacing, so distance alone would merge them.
+// - Columns (names from structureFeatureNames()), all dimensionless unless noted:
+//     per radius r in `radii` (computeEigenFeaturesMultiScale, one pass):
+//       lin_r, plan_r, scat_r, vert_r, dirz_r  (linearity, planarity, scattering, verticality,
+//       |e0.z|), logn_r = log10(neighbour count)
+//     cond_lin, cond_plan, cond_scat, cond_vert, cond_dirz: the same over SameSegment{Radius
+//       {conditionalRadius}} (§8.2.2.2: neighbours restricted to the point's segment)
+//     seg_lin, seg_plan, seg_scat, seg_vert, seg_dirz: eigen-features of the whole segment's
+//       covariance; seg_logsize = log10(points); seg_zext (m): z extent; seg_ext (m): sqrt(lambda0);
+//       seg_height (m): mean height above ground of the segment
+//     height (m): z minus the local ground (below)
+//     col_below, col_above, col_ext: vertical context in the point's 0.5 m xy column, cut into
+//       0.25 m slabs of height above ground: the occupied share of the slabs between the ground
+//       slab and the point's (1 for poles, trunks and walls, ~0 for wires), of the 8 slabs above
+//       the point, and the column's z extent (m)
+//     ndvier, seg_ndvier: eq. 8.3 per point and its segment mean (only with `ndvier`, organised)
+// - Local ground: the xy plane is cut into square cells of `groundCell` metres; a cell's floor is
+//   the lowest z among its points; the ground under a point is the lowest floor in the
+//   (2 groundWindow + 1)^2 cells around its cell (so a cell fully covered by a canopy or a facade
+//   borrows the floor of its neighbours). height = z - ground >= 0.
+// - Determinism: identical for any thread count (features/geometry.hpp guarantees it for the
+//   eigen-features; the rest is serial or per-point independent).
+// - Complexity: the multi-scale radius query dominates, O(N * density * r_max^3).
+#pragma once
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "sylva/core/point_cloud.hpp"
+
+namespace sylva::terrain {
+
+struct CloudSegmentationParams {
+  // organised (range image)
+  double rangeK = 1.5;   // metres x vertices (= the text's c = 150 with ranges in cm)
+  int rangeMinSize = 100;
+  // unorganised (k-NN graph)
+  int knn = 8;
+  double graphK = 1.0;         // metres x vertices
+  int graphMinSize = 100;
+  double featureWeight = 0.5;  // metres per unit of mean absolute feature difference
+  void validate() const;       // throws sylva::Error("segmentation.<field>", ...)
+};
+
+struct StructureFeatureParams {
+  std::vector<float> radii{0.4f, 0.8f, 1.6f};  // metres, 1..8 scales
+  int minPoints = 3;
+  float conditionalRadius = 0.8f;  // metres
+  CloudSegmentationParams segmentation;
+  float groundCell = 1.0f;  // metres
+  int groundWindow = 3;     // cells each side
+  bool ndvier = false;      // organised clouds only (throws otherwise)
+  void validate() const;    // throws sylva::Error("features.<field>", ...)
+
+  nlohmann::json toJson() const;
+  static StructureFeatureParams fromJson(const nlohmann::json& j, const std::string& subject);
+};
+
+std::vector<std::string> structureFeatureNames(const StructureFeatureParams& params);
+
+// Milliseconds per stage of one computeStructureFeatures call (wall clock).
+struct StageTimes {
+  double prepare = 0, eigen = 0, segmentation = 0, conditional = 0, segmentStats = 0, ground = 0,
+         ndvier = 0;
+  double total() const { return prepare + eigen + segmentation + conditional + segmentStats + ground + ndvier; }
+};
+
+struct StructureFeatures {
+  cv::Mat matrix;                     // N x D CV_32F, NaN where undefined
+  std::vector<std::string> names;     // D names
+  std::vector<std::uint8_t> usable;   // per point: 1 = a row with features
+  std::vector<std::int32_t> segment;  // per point: segment id or -1
+  int segmentCount = 0;
+  StageTimes times;
+};
+
+StructureFeatures computeStructureFeatures(const PointCloud& cloud, const StructureFeatureParams& params);
+
+// Height of every point above the local ground (contract above); NaN for unusable points.
+std::vector<float> heightAboveGround(const PointCloud& cloud, const std::vector<std::uint8_t>& usable,
+                                     float cell, int window);
+
+// Per-point usability (contract above).
+std::vector<std::uint8_t> usablePoints(const PointCloud& cloud);
+
+}  // namespace sylva::terrain

@@ -1,0 +1,215 @@
+// Structure classifier (ch. 8). Contract: include/sylva/terrain/structure_classifier.hpp.
+#include "sylva/terrain/structure_classifier.hpp"
+
+#include <chrono>
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+#include "sylva/core/error.hpp"
+#include "sylva/io/atomic_write.hpp"
+
+namespace sylva::terrain {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::vector<std::pair<std::string, double>> featureStages(const StageTimes& t) {
+  return {{"prepare", t.prepare},          {"eigen_multiscale", t.eigen}, {"segmentation", t.segmentation},
+          {"conditional", t.conditional},  {"ground", t.ground},          {"segment_stats", t.segmentStats},
+          {"ndvier", t.ndvier}};
+}
+
+std::filesystem::path classifierPath(const std::filesystem::path& path) {
+  return std::filesystem::path(path.string() + ".classifier");
+}
+
+}  // namespace
+
+const char* toString(StructureLearner learner) noexcept {
+  return learner == StructureLearner::Svm ? "svm" : "forest";
+}
+
+StructureLearner parseStructureLearner(const std::string& text) {
+  if (text == "svm") return StructureLearner::Svm;
+  if (text == "forest") return StructureLearner::Forest;
+  throw Error("--classifier", "expected svm or forest, got '" + text + "'");
+}
+
+void StructureClassifierParams::validate() const {
+  features.validate();
+  svm.validate();
+  forest.validate();
+}
+
+std::size_t StructureClassifierParams::samplesPerClass() const {
+  if (maxSamplesPerClass > 0) return maxSamplesPerClass;
+  return learner == StructureLearner::Svm ? 4000 : 30000;
+}
+
+StructureClassifier::StructureClassifier(StructureClassifierParams params) : params_(std::move(params)) {
+  params_.validate();
+}
+StructureClassifier::~StructureClassifier() = default;
+StructureClassifier::StructureClassifier(StructureClassifier&&) noexcept = default;
+StructureClassifier& StructureClassifier::operator=(StructureClassifier&&) noexcept = default;
+
+const ml::Classifier& StructureClassifier::model() const {
+  if (!model_) throw Error("structure classifier", "not trained");
+  return *model_;
+}
+
+void StructureClassifier::train(const std::vector<PointCloud>& clouds, const io::LabelGrouping& grouping,
+                                const ProgressFn& progress) {
+  if (clouds.empty()) throw Error("structure classifier", "no training clouds");
+  std::vector<StructureFeatures> feats;
+  feats.reserve(clouds.size());
+  std::vector<const StructureFeatures*> fp;
+  std::vector<const std::vector<std::uint32_t>*> lp;
+  for (std::size_t c = 0; c < clouds.size(); ++c) {
+    if (!clouds[c].hasLabels()) throw Error("cloud " + std::to_string(c), "training cloud has no labels");
+    const auto t0 = Clock::now();
+    feats.push_back(computeStructureFeatures(clouds[c], params_.features));
+    if (progress) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "features of cloud %zu/%zu: %zu points, %d segments, %.1f s", c + 1,
+                    clouds.size(), clouds[c].size(), feats.back().segmentCount,
+                    std::chrono::duration<double>(Clock::now() - t0).count());
+      progress(buf);
+    }
+  }
+  for (std::size_t c = 0; c < clouds.size(); ++c) {
+    fp.push_back(&feats[c]);
+    lp.push_back(&clouds[c].labels);
+  }
+  trainFeatures(fp, lp, grouping, progress);
+}
+
+void StructureClassifier::trainFeatures(const std::vector<const StructureFeatures*>& features,
+                                        const std::vector<const std::vector<std::uint32_t>*>& labels,
+                                        const io::LabelGrouping& grouping, const ProgressFn& progress) {
+  if (features.empty() || features.size() != labels.size())
+    throw Error("structure classifier", "need one label vector per feature set (and at least one)");
+  const int k = static_cast<int>(grouping.classes.size());
+  const std::vector<std::string> names = structureFeatureNames(params_.features);
+  const int dims = static_cast<int>(names.size());
+  // Draw per cloud (seed + cloud index), then cap the union again with the seed.
+  cv::Mat pooled(0, dims, CV_32F);
+  std::vector<int> pooledLabels;
+  for (std::size_t c = 0; c < features.size(); ++c) {
+    const StructureFeatures& f = *features[c];
+    const std::string subject = "cloud " + std::to_string(c);
+    if (f.names != names) throw Error(subject, "features were computed with other parameters");
+    if (labels[c]->size() != f.usable.size()) throw Error(subject, "labels and features differ in length");
+    const std::vector<int> cls = classesOfLabels(*labels[c], grouping, subject);
+    for (int r : drawTrainingRows(cls, k, params_.samplesPerClass(), params_.seed + c)) {
+      if (!f.usable[static_cast<std::size_t>(r)]) continue;
+      pooled.push_back(f.matrix.row(r));
+      pooledLabels.push_back(cls[static_cast<std::size_t>(r)]);
+    }
+  }
+  const std::vector<int> keep = drawTrainingRows(pooledLabels, k, params_.samplesPerClass(), params_.seed);
+  ml::Dataset data;
+  data.features = cv::Mat(static_cast<int>(keep.size()), dims, CV_32F);
+  data.labels.resize(keep.size());
+  for (std::size_t i = 0; i < keep.size(); ++i) {
+    pooled.row(keep[i]).copyTo(data.features.row(static_cast<int>(i)));
+    data.labels[i] = pooledLabels[static_cast<std::size_t>(keep[i])];
+  }
+  for (const auto& c : grouping.classes) data.classNames.push_back(c.name);
+  data.featureNames = names;
+  const auto counts = data.classCounts();
+  for (int c = 0; c < k; ++c)
+    if (counts[static_cast<std::size_t>(c)] == 0)
+      throw Error("structure classifier", "class '" + grouping.classes[static_cast<std::size_t>(c)].name +
+                                              "' has no training points");
+  if (params_.learner == StructureLearner::Svm) model_ = std::make_unique<ml::SvmClassifier>(params_.svm);
+  else model_ = std::make_unique<ml::ForestClassifier>(params_.forest);
+  const auto t0 = Clock::now();
+  model_->train(data);
+  trainingSamples_ = keep.size();
+  grouping_ = grouping;
+  if (progress) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s trained on %zu samples x %d features in %.1f s", toString(params_.learner),
+                  keep.size(), dims, std::chrono::duration<double>(Clock::now() - t0).count());
+    progress(buf);
+  }
+}
+
+CloudClassification StructureClassifier::classify(const PointCloud& cloud) const {
+  model();  // throws when untrained, before the feature pass
+  return classifyFeatures(computeStructureFeatures(cloud, params_.features));
+}
+
+CloudClassification StructureClassifier::classifyFeatures(const StructureFeatures& f) const {
+  const ml::Classifier& m = model();
+  if (f.names != structureFeatureNames(params_.features))
+    throw Error("structure classifier", "features were computed with other parameters than the model's");
+  CloudClassification out;
+  out.stageMs = featureStages(f.times);
+  const auto t0 = Clock::now();
+  const std::size_t n = f.usable.size();
+  std::vector<int> rows;
+  rows.reserve(n);
+  for (std::size_t i = 0; i < n; ++i)
+    if (f.usable[i]) rows.push_back(static_cast<int>(i));
+  cv::Mat x(static_cast<int>(rows.size()), f.matrix.cols, CV_32F);
+  for (std::size_t r = 0; r < rows.size(); ++r) f.matrix.row(rows[r]).copyTo(x.row(static_cast<int>(r)));
+  const std::vector<int> pred = rows.empty() ? std::vector<int>{} : m.predict(x);
+  out.classOfPoint.assign(n, kUnclassified);
+  for (std::size_t r = 0; r < rows.size(); ++r) out.classOfPoint[static_cast<std::size_t>(rows[r])] = pred[r];
+  out.stageMs.emplace_back("classify", std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  for (const auto& c : grouping_.classes) {
+    out.classNames.push_back(c.name);
+    out.classColors.push_back(c.colorBgr);
+  }
+  return out;
+}
+
+void StructureClassifier::save(const std::filesystem::path& path) const {
+  const ml::Classifier& m = model();
+  const std::filesystem::path cp = classifierPath(path);
+  m.save(cp);
+  nlohmann::json j = {{"format", kCloudModelFormat},
+                      {"version", 1},
+                      {"method", "structure"},
+                      {"learner", toString(params_.learner)},
+                      {"classifier_file", cp.filename().string()},
+                      {"features", params_.features.toJson()},
+                      {"feature_names", structureFeatureNames(params_.features)},
+                      {"training_samples", trainingSamples_},
+                      {"max_samples_per_class", params_.samplesPerClass()},
+                      {"seed", params_.seed},
+                      {"grouping", groupingToJson(grouping_)}};
+  io::writeJsonAtomic(path, j);
+}
+
+StructureClassifier StructureClassifier::load(const std::filesystem::path& path) {
+  const nlohmann::json j = readCloudModelDocument(path, "structure");
+  StructureClassifierParams p;
+  std::string classifierFile;
+  std::vector<std::string> names;
+  try {
+    p.learner = parseStructureLearner(j.at("learner").get<std::string>());
+    p.features = StructureFeatureParams::fromJson(j.at("features"), path.string());
+    classifierFile = j.at("classifier_file").get<std::string>();
+    names = j.at("feature_names").get<std::vector<std::string>>();
+    p.seed = j.at("seed").get<std::uint64_t>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path.string(), std::string("malformed structure model: ") + e.what());
+  }
+  if (names != structureFeatureNames(p.features))
+    throw Error(path.string(), "feature_names do not match the feature parameters");
+  StructureClassifier sc(p);
+  sc.grouping_ = groupingFromJson(j.at("grouping"), path.string());
+  sc.trainingSamples_ = j.value("training_samples", std::size_t{0});
+  sc.model_ = ml::loadClassifier(path.parent_path() / classifierFile);
+  if (sc.model_->featureNames() != names)
+    throw Error(path.string(), "the classifier file's features differ from the model's");
+  if (sc.model_->classCount() != static_cast<int>(sc.grouping_.classes.size()))
+    throw Error(path.string(), "the classifier file's classes differ from the grouping's");
+  return sc;
+}
+
+}  // namespace sylva::terrain

@@ -1,0 +1,487 @@
+// Structure-classifier features. Contract: include/sylva/terrain/structure_features.hpp.
+#include "sylva/terrain/structure_features.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <unordered_map>
+
+#include <nanoflann.hpp>
+#include <nlohmann/json.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "sylva/core/error.hpp"
+#include "sylva/features/geometry.hpp"
+#include "sylva/features/geometry_region.hpp"
+#include "sylva/segmentation/graph_segmentation.hpp"
+
+namespace sylva::terrain {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+std::string radiusTag(float r) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", static_cast<double>(r));
+  return buf;
+}
+
+struct CompactCloud {
+  const std::vector<float>* x;
+  const std::vector<float>* y;
+  const std::vector<float>* z;
+  std::size_t kdtree_get_point_count() const { return x->size(); }
+  float kdtree_get_pt(std::size_t i, std::size_t dim) const {
+    return dim == 0 ? (*x)[i] : (dim == 1 ? (*y)[i] : (*z)[i]);
+  }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CompactCloud>,
+                                                   CompactCloud, 3, std::uint32_t>;
+
+// k-NN graph segmentation of an unorganised cloud (every point usable).
+std::vector<std::int32_t> segmentKnnGraph(const PointCloud& c, const features::EigenFeatureSet& f,
+                                          const CloudSegmentationParams& p, int& count) {
+  const std::size_t n = c.size();
+  count = 0;
+  if (n == 0) return {};
+  CompactCloud pts{&c.x, &c.y, &c.z};
+  KdTree tree(3, pts, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  tree.buildIndex();
+  const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(p.knn) + 1, n);
+  std::vector<segmentation::Edge> edges(n * (kk - 1));
+  std::vector<std::uint8_t> used(edges.size(), 0);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 512), [&](const auto& range) {
+    std::vector<std::uint32_t> idx(kk);
+    std::vector<float> d2(kk);
+    for (std::size_t i = range.begin(); i != range.end(); ++i) {
+      const float q[3] = {c.x[i], c.y[i], c.z[i]};
+      const std::size_t found = tree.knnSearch(q, kk, idx.data(), d2.data());
+      std::size_t slot = i * (kk - 1);
+      for (std::size_t a = 0; a < found && slot < (i + 1) * (kk - 1); ++a) {
+        const std::uint32_t j = idx[a];
+        if (j == i) continue;
+        // Feature difference: NaN features (too few neighbours) count as maximally different.
+        const auto diff = [&](const std::vector<float>& v) {
+          const float d = std::fabs(v[i] - v[j]);
+          return std::isfinite(d) ? d : 1.0f;
+        };
+        const float fd = (diff(f.linearity) + diff(f.planarity) + diff(f.scattering) + diff(f.verticality)) / 4.0f;
+        edges[slot] = {static_cast<int>(std::min<std::size_t>(i, j)), static_cast<int>(std::max<std::size_t>(i, j)),
+                       std::sqrt(d2[a]) + static_cast<float>(p.featureWeight) * fd};
+        used[slot] = 1;
+        ++slot;
+      }
+    }
+  });
+  std::vector<segmentation::Edge> kept;
+  kept.reserve(edges.size());
+  for (std::size_t e = 0; e < edges.size(); ++e)
+    if (used[e]) kept.push_back(edges[e]);
+  const segmentation::GraphLabels g =
+      segmentation::segmentGraph(static_cast<int>(n), kept, segmentation::GraphParams{p.graphK, p.graphMinSize});
+  count = g.count;
+  return std::vector<std::int32_t>(g.labels.begin(), g.labels.end());
+}
+
+std::vector<std::int32_t> segmentOrganised(const PointCloud& c, const CloudSegmentationParams& p,
+                                           int& count) {
+  const int rows = c.grid.rows, cols = c.grid.cols;
+  cv::Mat range(rows, cols, CV_32F), valid(rows, cols, CV_8U);
+  for (int r = 0; r < rows; ++r) {
+    float* rr = range.ptr<float>(r);
+    std::uint8_t* vv = valid.ptr<std::uint8_t>(r);
+    for (int col = 0; col < cols; ++col) {
+      const std::size_t i = static_cast<std::size_t>(r) * cols + col;
+      const bool ok = c.isValid(i);
+      vv[col] = ok ? 1 : 0;
+      rr[col] = ok ? std::sqrt(c.x[i] * c.x[i] + c.y[i] * c.y[i] + c.z[i] * c.z[i]) : kNaN;
+    }
+  }
+  segmentation::RangeImageParams rp;
+  rp.k = p.rangeK;
+  rp.minSize = p.rangeMinSize;
+  rp.connectivity = 8;
+  rp.wrapColumns = true;
+  const Segmentation seg = segmentation::segmentRangeImage(range, valid, rp);
+  count = seg.count;
+  return features::segmentIdsOf(seg, c.grid);
+}
+
+struct SegmentStats {
+  float lin, plan, scat, vert, dirz, logsize, zext, ext, height;
+};
+
+std::vector<SegmentStats> segmentStatistics(const PointCloud& c, const std::vector<std::int32_t>& seg,
+                                            int count, const std::vector<float>& height) {
+  struct Acc {
+    double n = 0, sx = 0, sy = 0, sz = 0, xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0, h = 0;
+    float zmin = std::numeric_limits<float>::infinity(), zmax = -std::numeric_limits<float>::infinity();
+    double ox = 0, oy = 0, oz = 0;  // origin (first point) so sums stay well conditioned
+  };
+  std::vector<Acc> acc(static_cast<std::size_t>(count));
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const int s = seg[i];
+    if (s < 0) continue;
+    Acc& a = acc[static_cast<std::size_t>(s)];
+    if (a.n == 0) {
+      a.ox = c.x[i];
+      a.oy = c.y[i];
+      a.oz = c.z[i];
+    }
+    const double dx = c.x[i] - a.ox, dy = c.y[i] - a.oy, dz = c.z[i] - a.oz;
+    a.n += 1;
+    a.sx += dx;
+    a.sy += dy;
+    a.sz += dz;
+    a.xx += dx * dx;
+    a.xy += dx * dy;
+    a.xz += dx * dz;
+    a.yy += dy * dy;
+    a.yz += dy * dz;
+    a.zz += dz * dz;
+    a.h += std::isfinite(height[i]) ? height[i] : 0.0;
+    a.zmin = std::min(a.zmin, c.z[i]);
+    a.zmax = std::max(a.zmax, c.z[i]);
+  }
+  std::vector<SegmentStats> out(acc.size());
+  for (std::size_t s = 0; s < acc.size(); ++s) {
+    const Acc& a = acc[s];
+    SegmentStats& o = out[s];
+    if (a.n == 0) {
+      o = {kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+      continue;
+    }
+    const double mx = a.sx / a.n, my = a.sy / a.n, mz = a.sz / a.n;
+    Eigen::Matrix3d cov;
+    cov(0, 0) = a.xx / a.n - mx * mx;
+    cov(0, 1) = cov(1, 0) = a.xy / a.n - mx * my;
+    cov(0, 2) = cov(2, 0) = a.xz / a.n - mx * mz;
+    cov(1, 1) = a.yy / a.n - my * my;
+    cov(1, 2) = cov(2, 1) = a.yz / a.n - my * mz;
+    cov(2, 2) = a.zz / a.n - mz * mz;
+    const features::PointEigenFeatures f =
+        features::eigenFeaturesFromCovariance(cov, static_cast<int>(a.n), 3);
+    o.lin = f.linearity;
+    o.plan = f.planarity;
+    o.scat = f.scattering;
+    o.vert = f.verticality;
+    o.dirz = f.directionZ;
+    o.logsize = static_cast<float>(std::log10(a.n));
+    o.zext = a.zmax - a.zmin;
+    o.ext = std::isfinite(f.lambda0) ? std::sqrt(std::max(0.0f, f.lambda0)) : 0.0f;
+    o.height = static_cast<float>(a.h / a.n);
+  }
+  return out;
+}
+
+struct ColumnFeatures {
+  std::vector<float> below, above, extent;
+};
+
+// Vertical context in xy columns of `cell` metres: slabs of `slab` metres of height above ground
+// (64 slabs), a bit per occupied slab. below = occupied share of the slabs strictly between the
+// ground slab and the point's; above = occupied share of the 8 slabs above the point; extent =
+// z range of the column (m).
+ColumnFeatures columnFeatures(const PointCloud& c, const std::vector<std::uint8_t>& usable,
+                              const std::vector<float>& height, float cell, float slab) {
+  const std::size_t n = c.size();
+  ColumnFeatures out{std::vector<float>(n, kNaN), std::vector<float>(n, kNaN), std::vector<float>(n, kNaN)};
+  struct Col {
+    std::uint64_t bits = 0;
+    float zmin = std::numeric_limits<float>::infinity(), zmax = -std::numeric_limits<float>::infinity();
+  };
+  auto key = [cell](float x, float y) {
+    return (static_cast<std::int64_t>(std::floor(x / cell)) << 32) ^
+           (static_cast<std::int64_t>(std::floor(y / cell)) & 0xFFFFFFFFLL);
+  };
+  auto slabOf = [slab](float h) { return std::clamp(static_cast<int>(std::floor(h / slab)), 0, 63); };
+  std::unordered_map<std::int64_t, Col> cols;
+  cols.reserve(n / 4 + 16);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!usable[i] || !std::isfinite(height[i])) continue;
+    Col& col = cols[key(c.x[i], c.y[i])];
+    col.bits |= std::uint64_t{1} << slabOf(height[i]);
+    col.zmin = std::min(col.zmin, c.z[i]);
+    col.zmax = std::max(col.zmax, c.z[i]);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!usable[i] || !std::isfinite(height[i])) continue;
+    const Col& col = cols.at(key(c.x[i], c.y[i]));
+    const int s = slabOf(height[i]);
+    int occBelow = 0;
+    for (int b = 1; b < s; ++b) occBelow += static_cast<int>((col.bits >> b) & 1u);
+    int occAbove = 0, slotsAbove = 0;
+    for (int b = s + 1; b <= std::min(63, s + 8); ++b) {
+      occAbove += static_cast<int>((col.bits >> b) & 1u);
+      ++slotsAbove;
+    }
+    out.below[i] = s > 1 ? static_cast<float>(occBelow) / static_cast<float>(s - 1) : 1.0f;
+    out.above[i] = slotsAbove ? static_cast<float>(occAbove) / static_cast<float>(slotsAbove) : 0.0f;
+    out.extent[i] = col.zmax - col.zmin;
+  }
+  return out;
+}
+
+}  // namespace
+
+void CloudSegmentationParams::validate() const {
+  if (!(rangeK > 0) || !std::isfinite(rangeK)) throw Error("segmentation.rangeK", "must be > 0");
+  if (rangeMinSize < 0) throw Error("segmentation.rangeMinSize", "must be >= 0");
+  if (knn < 1 || knn > 64) throw Error("segmentation.knn", "must be in 1..64");
+  if (!(graphK > 0) || !std::isfinite(graphK)) throw Error("segmentation.graphK", "must be > 0");
+  if (graphMinSize < 0) throw Error("segmentation.graphMinSize", "must be >= 0");
+  if (!(featureWeight >= 0) || !std::isfinite(featureWeight))
+    throw Error("segmentation.featureWeight", "must be finite and >= 0");
+}
+
+void StructureFeatureParams::validate() const {
+  if (radii.empty() || radii.size() > 8) throw Error("features.radii", "need 1..8 radii");
+  for (float r : radii)
+    if (!(r > 0) || !std::isfinite(r)) throw Error("features.radii", "every radius must be > 0");
+  if (minPoints < 3) throw Error("features.minPoints", "must be >= 3");
+  if (!(conditionalRadius > 0) || !std::isfinite(conditionalRadius))
+    throw Error("features.conditionalRadius", "must be > 0");
+  if (!(groundCell > 0) || !std::isfinite(groundCell)) throw Error("features.groundCell", "must be > 0");
+  if (groundWindow < 0 || groundWindow > 50) throw Error("features.groundWindow", "must be in 0..50");
+  segmentation.validate();
+}
+
+nlohmann::json StructureFeatureParams::toJson() const {
+  return {{"radii", radii},
+          {"min_points", minPoints},
+          {"conditional_radius", conditionalRadius},
+          {"ground_cell", groundCell},
+          {"ground_window", groundWindow},
+          {"ndvier", ndvier},
+          {"segmentation",
+           {{"range_k", segmentation.rangeK},
+            {"range_min_size", segmentation.rangeMinSize},
+            {"knn", segmentation.knn},
+            {"graph_k", segmentation.graphK},
+            {"graph_min_size", segmentation.graphMinSize},
+            {"feature_weight", segmentation.featureWeight}}}};
+}
+
+StructureFeatureParams StructureFeatureParams::fromJson(const nlohmann::json& j, const std::string& subject) {
+  StructureFeatureParams p;
+  try {
+    p.radii = j.at("radii").get<std::vector<float>>();
+    p.minPoints = j.at("min_points").get<int>();
+    p.conditionalRadius = j.at("conditional_radius").get<float>();
+    p.groundCell = j.at("ground_cell").get<float>();
+    p.groundWindow = j.at("ground_window").get<int>();
+    p.ndvier = j.at("ndvier").get<bool>();
+    const auto& s = j.at("segmentation");
+    p.segmentation.rangeK = s.at("range_k").get<double>();
+    p.segmentation.rangeMinSize = s.at("range_min_size").get<int>();
+    p.segmentation.knn = s.at("knn").get<int>();
+    p.segmentation.graphK = s.at("graph_k").get<double>();
+    p.segmentation.graphMinSize = s.at("graph_min_size").get<int>();
+    p.segmentation.featureWeight = s.at("feature_weight").get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(subject, std::string("malformed feature parameters: ") + e.what());
+  }
+  p.validate();
+  return p;
+}
+
+std::vector<std::string> structureFeatureNames(const StructureFeatureParams& params) {
+  std::vector<std::string> names;
+  for (float r : params.radii) {
+    const std::string t = radiusTag(r);
+    for (const char* base : {"lin_", "plan_", "scat_", "vert_", "dirz_", "logn_"}) names.push_back(base + t);
+  }
+  for (const char* n : {"cond_lin", "cond_plan", "cond_scat", "cond_vert", "cond_dirz", "seg_lin", "seg_plan",
+                        "seg_scat", "seg_vert", "seg_dirz", "seg_logsize", "seg_zext", "seg_ext", "seg_height",
+                        "height", "col_below", "col_above", "col_ext"})
+    names.emplace_back(n);
+  if (params.ndvier) {
+    names.emplace_back("ndvier");
+    names.emplace_back("seg_ndvier");
+  }
+  return names;
+}
+
+std::vector<std::uint8_t> usablePoints(const PointCloud& cloud) {
+  std::vector<std::uint8_t> u(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const float x = cloud.x[i], y = cloud.y[i], z = cloud.z[i];
+    u[i] = cloud.isValid(i) && std::isfinite(x) && std::isfinite(y) && std::isfinite(z) &&
+                   !(x == 0.0f && y == 0.0f && z == 0.0f)
+               ? 1
+               : 0;
+  }
+  return u;
+}
+
+std::vector<float> heightAboveGround(const PointCloud& cloud, const std::vector<std::uint8_t>& usable,
+                                     float cell, int window) {
+  const std::size_t n = cloud.size();
+  std::vector<float> h(n, kNaN);
+  auto key = [cell](float v) { return static_cast<std::int64_t>(std::floor(v / cell)); };
+  auto pack = [](std::int64_t ix, std::int64_t iy) { return (ix << 32) ^ (iy & 0xFFFFFFFFLL); };
+  std::unordered_map<std::int64_t, float> floor;
+  floor.reserve(n / 8 + 16);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!usable[i]) continue;
+    const std::int64_t k = pack(key(cloud.x[i]), key(cloud.y[i]));
+    auto it = floor.find(k);
+    if (it == floor.end()) floor.emplace(k, cloud.z[i]);
+    else it->second = std::min(it->second, cloud.z[i]);
+  }
+  std::unordered_map<std::int64_t, float> ground;
+  ground.reserve(floor.size());
+  for (const auto& [k, v] : floor) {
+    (void)v;
+    const std::int64_t ix = k >> 32;
+    const std::int64_t iy = static_cast<std::int64_t>(static_cast<std::int32_t>(k & 0xFFFFFFFFLL));
+    float g = std::numeric_limits<float>::infinity();
+    for (std::int64_t dy = -window; dy <= window; ++dy)
+      for (std::int64_t dx = -window; dx <= window; ++dx) {
+        auto it = floor.find(pack(ix + dx, iy + dy));
+        if (it != floor.end()) g = std::min(g, it->second);
+      }
+    ground.emplace(k, g);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!usable[i]) continue;
+    h[i] = cloud.z[i] - ground.at(pack(key(cloud.x[i]), key(cloud.y[i])));
+  }
+  return h;
+}
+
+StructureFeatures computeStructureFeatures(const PointCloud& cloud, const StructureFeatureParams& params) {
+  params.validate();
+  cloud.validate();
+  const bool organised = cloud.grid.organised();
+  if (params.ndvier && !organised)
+    throw Error("features.ndvier", "NDVIER needs an organised scan (range-image grid); this cloud has none");
+  StructureFeatures out;
+  out.names = structureFeatureNames(params);
+  const std::size_t n = cloud.size();
+  const int dims = static_cast<int>(out.names.size());
+
+  auto t0 = Clock::now();
+  out.usable = usablePoints(cloud);
+  // Working cloud: organised scans keep their grid (unusable cells marked invalid); unorganised
+  // clouds are compacted to their usable points. `orig[w]` is the input index of working point w.
+  PointCloud work;
+  std::vector<std::uint32_t> orig;
+  if (organised) {
+    work.x = cloud.x;
+    work.y = cloud.y;
+    work.z = cloud.z;
+    work.grid = cloud.grid;
+    work.valid = out.usable;
+    orig.resize(n);
+    for (std::size_t i = 0; i < n; ++i) orig[i] = static_cast<std::uint32_t>(i);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!out.usable[i]) continue;
+      work.x.push_back(cloud.x[i]);
+      work.y.push_back(cloud.y[i]);
+      work.z.push_back(cloud.z[i]);
+      orig.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
+  const std::size_t m = work.size();
+  std::vector<std::uint8_t> workUsable = organised ? out.usable : std::vector<std::uint8_t>(m, 1);
+  out.times.prepare = msSince(t0);
+
+  t0 = Clock::now();
+  features::GeometryOptions go;
+  go.withVectors = false;
+  const std::vector<features::EigenFeatureSet> scales =
+      m ? features::computeEigenFeaturesMultiScale(work, params.radii, params.minPoints, go)
+        : std::vector<features::EigenFeatureSet>{};
+  out.times.eigen = msSince(t0);
+
+  t0 = Clock::now();
+  std::vector<std::int32_t> seg;
+  int segCount = 0;
+  if (m) seg = organised ? segmentOrganised(work, params.segmentation, segCount)
+                         : segmentKnnGraph(work, scales.front(), params.segmentation, segCount);
+  out.times.segmentation = msSince(t0);
+
+  t0 = Clock::now();
+  features::EigenFeatureSet cond;
+  if (m) {
+    features::SameSegment ss;
+    ss.segmentOfPoint = seg;
+    ss.base = features::Radius{params.conditionalRadius, params.minPoints};
+    cond = features::computeEigenFeatures(work, ss, go);
+  }
+  out.times.conditional = msSince(t0);
+
+  t0 = Clock::now();
+  const std::vector<float> height = m ? heightAboveGround(work, workUsable, params.groundCell, params.groundWindow)
+                                      : std::vector<float>{};
+  const ColumnFeatures column = m ? columnFeatures(work, workUsable, height, 0.5f, 0.25f) : ColumnFeatures{};
+  out.times.ground = msSince(t0);
+
+  t0 = Clock::now();
+  const std::vector<SegmentStats> stats = m ? segmentStatistics(work, seg, segCount, height) : std::vector<SegmentStats>{};
+  out.times.segmentStats = msSince(t0);
+
+  features::NdvierResult nd;
+  if (params.ndvier && m) {
+    t0 = Clock::now();
+    nd = features::computeNdvier(work, seg, segCount);
+    out.times.ndvier = msSince(t0);
+  }
+
+  t0 = Clock::now();
+  out.matrix = cv::Mat(static_cast<int>(n), dims, CV_32F, cv::Scalar(kNaN));
+  out.segment.assign(n, -1);
+  out.segmentCount = segCount;
+  const SegmentStats none{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+  cv::parallel_for_(cv::Range(0, static_cast<int>(m)), [&](const cv::Range& rg) {
+    for (int w = rg.start; w < rg.end; ++w) {
+      const std::size_t i = orig[static_cast<std::size_t>(w)];
+      if (!out.usable[i]) continue;
+      float* row = out.matrix.ptr<float>(static_cast<int>(i));
+      int col = 0;
+      for (const auto& s : scales) {
+        row[col++] = s.linearity[w];
+        row[col++] = s.planarity[w];
+        row[col++] = s.scattering[w];
+        row[col++] = s.verticality[w];
+        row[col++] = s.directionZ[w];
+        row[col++] = std::log10(static_cast<float>(std::max(1, s.neighbours[w])));
+      }
+      row[col++] = cond.linearity[w];
+      row[col++] = cond.planarity[w];
+      row[col++] = cond.scattering[w];
+      row[col++] = cond.verticality[w];
+      row[col++] = cond.directionZ[w];
+      const int sid = seg[w];
+      const SegmentStats& st = sid >= 0 ? stats[static_cast<std::size_t>(sid)] : none;
+      for (float v : {st.lin, st.plan, st.scat, st.vert, st.dirz, st.logsize, st.zext, st.ext, st.height})
+        row[col++] = v;
+      row[col++] = height[w];
+      row[col++] = column.below[w];
+      row[col++] = column.above[w];
+      row[col++] = column.extent[w];
+      if (params.ndvier) {
+        row[col++] = nd.perPoint[w];
+        row[col++] = sid >= 0 ? nd.perSegmentMean[static_cast<std::size_t>(sid)] : kNaN;
+      }
+      out.segment[i] = sid;
+    }
+  });
+  out.times.prepare += msSince(t0);
+  return out;
+}
+
+}  // namespace sylva::terrain
