@@ -61,7 +61,7 @@ GaussianMixture3 fitMixture(const cv::Mat& samples, int maxComponents, std::uint
     cv::Ptr<cv::ml::EM> em = cv::ml::EM::create();
     em->setClustersNumber(c);
     em->setCovarianceMatrixType(cv::ml::EM::COV_MAT_GENERIC);
-    em->setTermCriteria(cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 300, 1e-6));
+    em->setTermCriteria(cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-4));
     cv::Mat logLik;
     bool ok = false;
     {

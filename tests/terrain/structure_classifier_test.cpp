@@ -144,7 +144,9 @@ TEST(StructureClassifier, UntrainedAndMissingClassesAreErrors) {
 
 TEST(LalondeClassifier, SaliencyGmmSeparatesSyntheticClassesAndRoundTrips) {
   const io::LabelGrouping g = io::builtinGrouping("oakland-structure");
-  LalondeClassifier lc;
+  LalondeParams lp;
+  lp.maxSamplesPerClass = 1500;
+  LalondeClassifier lc(lp);
   lc.train({syntheticScene(1)}, g);
   ASSERT_EQ(lc.mixtures().size(), 3u);
   const PointCloud test = syntheticScene(2);

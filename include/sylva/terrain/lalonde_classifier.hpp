@@ -34,8 +34,8 @@ namespace sylva::terrain {
 
 struct LalondeParams {
   float supportRadius = 0.4f;  // metres (features::LalondeSupport default)
-  int maxComponents = 6;
-  std::size_t maxSamplesPerClass = 10000;
+  int maxComponents = 4;
+  std::size_t maxSamplesPerClass = 5000;
   bool usePriors = false;
   std::uint64_t seed = 1;
   void validate() const;  // throws sylva::Error("lalonde.<field>", ...)
