@@ -97,7 +97,7 @@ void registerTrainStructureCommand(CLI::App& app, Context& ctx) {
   cmd->add_option("--split", o->split, "auto | train | test | all (auto: oakland -> train = even files)")
       ->capture_default_str();
   cmd->add_option("--samples-per-class", o->samplesPerClass,
-                  "Training points drawn per class (0 = default: forest 30000, svm 4000, lalonde 5000)");
+                  "Training points drawn per class (0 = default: forest 10000, svm 4000, lalonde 5000)");
   cmd->add_option("--seed", o->seed, "Sampling / learner seed")->capture_default_str();
   cmd->add_option("--out", o->out, "Model file to write (plus MODEL.classifier[.json] for --method structure)")
       ->required();

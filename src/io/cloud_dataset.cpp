@@ -85,12 +85,13 @@ CloudDataset openCloudDataset(const std::string& spec) {
     for (const auto& p : filesWithExtension(ds.root, ".bin")) {
       std::filesystem::path label = p;
       label.replace_extension(".label");
-      const bool has = std::filesystem::is_regular_file(label);
-      ds.items.push_back({p.stem().string(), p, has ? label : std::filesystem::path{}, has});
+      // Only labelled scans are items: RELLIS folders also hold other .bin files (the example's
+      // vel000104.bin is a Velodyne scan, not an Ouster one).
+      if (std::filesystem::is_regular_file(label)) ds.items.push_back({p.stem().string(), p, label, true});
     }
   }
   if (ds.items.empty())
-    throw Error(ds.root.string(), ds.kind == "oakland" ? "no *.xyz_label_conf files" : "no *.bin scans");
+    throw Error(ds.root.string(), ds.kind == "oakland" ? "no *.xyz_label_conf files" : "no *.bin scans with a .label");
   if (ds.kind == "oakland") {
     for (const auto& it : ds.items) oaklandHeaderNames(it.cloud, ds.labelNames);
   } else {

@@ -44,7 +44,7 @@ void StructureClassifierParams::validate() const {
 
 std::size_t StructureClassifierParams::samplesPerClass() const {
   if (maxSamplesPerClass > 0) return maxSamplesPerClass;
-  return learner == StructureLearner::Svm ? 4000 : 30000;
+  return learner == StructureLearner::Svm ? 4000 : 10000;
 }
 
 StructureClassifier::StructureClassifier(StructureClassifierParams params) : params_(std::move(params)) {

@@ -83,8 +83,11 @@ TEST(OaklandStructure, BeatsLalondeOnHeldOutFilesForThreeAndFiveClasses) {
     // (58.2 + 68.8 + 85.1) / 3 = 70.7 %, lowest per-class recall 58.2 %. The targets
     // (0.93 / 0.91) are not reached yet (docs/benchmarks.md "## terrain").
     EXPECT_GE(a.balancedAccuracy(), 0.707);
-    if (g.classes.size() == 3)
-      for (int k = 0; k < 3; ++k) EXPECT_GE(a.recall(k), 0.582) << g.classes[static_cast<std::size_t>(k)].name;
+    if (g.classes.size() == 3) {
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_GE(a.recall(k), 0.582) << g.classes[static_cast<std::size_t>(k)].name;
+      }
+    }
   }
 }
 

@@ -5,8 +5,9 @@
 // - Specs accepted by openCloudDataset():
 //     oakland:<dir>  every <dir>/*.xyz_label_conf (Oakland 3-D ASCII; labels inside), unorganised;
 //                    ids = file stems ("oakland_part3_an")
-//     rellis:<dir>   every <dir>/*.bin (Ouster OS1-64 scan in RELLIS-3D / KITTI layout) with the
-//                    .label of the same stem when present; organised as an Ouster 64 x 2048 scan
+//     rellis:<dir>   every <dir>/*.bin that has a .label of the same stem (Ouster OS1-64 scans in
+//                    RELLIS-3D / KITTI layout; unlabelled .bin files such as the example's Velodyne
+//                    scan are not items); organised as an Ouster 64 x 2048 scan
 //   Items are sorted by id (byte order), so the split below does not depend on directory order.
 // - Split (CloudSplit): item i (0-based, in sorted order) is a training item when i is even and a
 //   test item when i is odd; All keeps every item. For the 10 Oakland files this is 5 / 5

@@ -8,7 +8,7 @@
 // - train(clouds, grouping): every cloud's labels are dataset ids; grouping maps them to classes
 //   (ignored ids are left out). Features are computed per cloud, then at most maxSamplesPerClass
 //   points per class are drawn over all clouds together (cloud_model.hpp; the forest default
-//   draws 30000, the SVM 4000 — libsvm training is superlinear), and the ml classifier is fitted.
+//   draws 10000, the SVM 4000 — libsvm training is superlinear), and the ml classifier is fitted.
 //   Every class of the grouping needs at least one training point (else sylva::Error naming it).
 // - classify(cloud): per-point class (cloud_model.hpp), stage timings. The cloud must be of the
 //   same kind the feature parameters were trained for (an NDVIER model needs an organised scan).
@@ -43,7 +43,7 @@ struct StructureClassifierParams {
   StructureLearner learner = StructureLearner::Forest;
   ml::SvmParams svm;        // defaults: RBF, C = 75, eps = 0.01 (§8.2.3)
   ml::ForestParams forest;  // defaults: 100 trees, depth 20
-  std::size_t maxSamplesPerClass = 0;  // 0 = the learner's default (forest 30000, SVM 4000)
+  std::size_t maxSamplesPerClass = 0;  // 0 = the learner's default (forest 10000, SVM 4000)
   std::uint64_t seed = 1;
   void validate() const;  // throws sylva::Error("structure.<field>", ...)
   std::size_t samplesPerClass() const;
