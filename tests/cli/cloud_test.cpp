@@ -1,0 +1,66 @@
+// sylva train structure / classify cloud / eval cloud on a tiny synthetic Oakland-format dataset
+// (two files: the first trains, the second is the held-out test file).
+#include <random>
+
+#include "cli_support.hpp"
+
+namespace sylva::test {
+namespace {
+
+class CloudCli : public CliTest {
+ protected:
+  // Ground grid (1202 surface), two poles (1103 linear), a foliage blob (1300 scatter).
+  void writeOakland(const std::string& name, unsigned seed) const {
+    std::mt19937 rng(seed);
+    std::normal_distribution<float> noise(0.0f, 0.004f);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::ofstream o(dir() / "oak" / name);
+    o << "#File format: x y z label_id confidence\n#  1202 -- ground\n#  1103 -- utility_pole\n#  1300 -- foliage\n";
+    for (int i = 0; i < 80; ++i)
+      for (int j = 0; j < 80; ++j) o << -2 + 0.05 * i + noise(rng) << ' ' << -2 + 0.05 * j << ' ' << noise(rng) << " 1202 2\n";
+    for (float px : {1.0f, -1.0f})
+      for (int k = 5; k < 150; ++k) o << px + noise(rng) << ' ' << 1.0 + noise(rng) << ' ' << 0.02 * k << " 1103 2\n";
+    for (int k = 0; k < 2500; ++k) o << -1.5 + u(rng) << ' ' << -1.5 + u(rng) << ' ' << 1.5 + u(rng) << " 1300 2\n";
+  }
+};
+
+TEST_F(CloudCli, TrainClassifyEvalRoundTrip) {
+  std::filesystem::create_directories(dir() / "oak");
+  writeOakland("a_train.xyz_label_conf", 1);
+  writeOakland("b_test.xyz_label_conf", 2);
+  const std::string ds = "oakland:" + path("oak");
+  for (const std::string method : {"structure", "lalonde"}) {
+    SCOPED_TRACE(method);
+    const std::string model = path(method + ".json"), out = path("out_" + method);
+    CliResult r = run({"train", "structure", "--dataset", ds, "--grouping", "structure", "--method", method,
+                       "--samples-per-class", "1500", "--out", model, "-q"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    r = run({"classify", "cloud", "--method", method, "--model", model, "--dataset", ds, "--out", out, "-q"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(out) / "b_test.ply"));
+    EXPECT_FALSE(std::filesystem::exists(std::filesystem::path(out) / "a_train.label"));  // test split only
+    EXPECT_EQ(std::filesystem::file_size(std::filesystem::path(out) / "b_test.label"), 4u * (6400 + 290 + 2500));
+    r = run({"eval", "cloud", "--dataset", ds, "--grouping", "structure", "--pred", out, "--out", out + "/eval.json",
+             "-q"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = readJson(out + "/eval.json");
+    ASSERT_TRUE(j.contains("metrics"));
+    const auto& m = j["metrics"];
+    EXPECT_EQ(m["classes"], nlohmann::json({"scatter", "linear", "surface"}));
+    EXPECT_EQ(m["confusion"].size(), 3u);
+    EXPECT_EQ(m["per_class"].size(), 3u);
+    EXPECT_GT(m["balanced_accuracy"].get<double>(), 0.8);
+    // Scored against the wrong grouping: the report's classes differ -> error, exit 1.
+    r = run({"eval", "cloud", "--dataset", ds, "--grouping", "munoz", "--pred", out, "-q"});
+    EXPECT_EQ(r.code, 1);
+  }
+  // The model's method must match --method.
+  const CliResult r = run({"classify", "cloud", "--method", "lalonde", "--model", path("structure.json"),
+                           "--dataset", ds, "--out", path("x"), "-q"});
+  EXPECT_EQ(r.code, 1);
+  ASSERT_EQ(r.errorLines().size(), 1u);
+  EXPECT_NE(r.errorLines()[0].find("--method structure"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace sylva::test
