@@ -26,6 +26,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench_timing.hpp"
 #include "command.hpp"
 #include "segment_support.hpp"
 #include "sylva/core/error.hpp"
@@ -53,37 +54,6 @@ cv::Size parseResize(const std::string& text) {
       w < 1 || h < 1)
     throw Error("--resize", "expected WIDTHxHEIGHT such as 640x480, got '" + text + "'");
   return {w, h};
-}
-
-double median(std::vector<double> t) {
-  std::sort(t.begin(), t.end());
-  const std::size_t n = t.size();
-  return n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2]);
-}
-
-double processCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
-struct Timing {
-  double wallMs;  // median wall time
-  double cpuMs;   // median process CPU time: robust when other jobs share the cores
-};
-
-template <class F>
-Timing medianTiming(int repeat, F&& f) {
-  f();  // warm-up: first-touch allocations and OpenCV's lazy initialisation stay out of the timing
-  std::vector<double> wall, cpu;
-  for (int i = 0; i < repeat; ++i) {
-    const auto a = std::chrono::steady_clock::now();
-    const double c = processCpuMs();
-    f();
-    cpu.push_back(processCpuMs() - c);
-    wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
-  }
-  return {median(wall), median(cpu)};
 }
 
 void runBenchSegment(const BenchSegmentOptions& opt) {

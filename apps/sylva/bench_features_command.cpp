@@ -33,6 +33,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench_timing.hpp"
 #include "command.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/features/geometry.hpp"
@@ -83,36 +84,6 @@ features::GridWindow parseWindow(const std::string& text, bool wrap) {
   return {hr, hc, 0.0f, wrap};
 }
 
-double processCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
-
-double median(std::vector<double> t) {
-  std::sort(t.begin(), t.end());
-  const std::size_t n = t.size();
-  return n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2]);
-}
-
-struct Timing {
-  double wallMs, cpuMs;
-};
-
-template <class F>
-Timing timed(int repeat, F&& f) {
-  f();  // warm-up: first-touch allocations stay out of the timing
-  std::vector<double> wall, cpu;
-  for (int i = 0; i < repeat; ++i) {
-    const auto a = std::chrono::steady_clock::now();
-    const double c = processCpuMs();
-    f();
-    cpu.push_back(processCpuMs() - c);
-    wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
-  }
-  return {median(wall), median(cpu)};
-}
-
 nlohmann::json agreementJson(const features::EigenFeatureSet& ours, const features::EigenFeatureSet& ref) {
   const features::FeatureAgreement a = features::compareFeatures(ours, ref);
   return {{"compared", a.compared},
@@ -147,8 +118,8 @@ void runBenchFeatures(const BenchFeaturesOptions& o) {
   std::string refName;
   if (cloud.grid.organised()) {
     features::EigenFeatureSet a, b;
-    ours = timed(o.repeat, [&] { a = features::computeEigenFeatures(cloud, window, opt); });
-    ref = timed(refRepeat, [&] { b = features::computeGridFeaturesReference(cloud, window, opt); });
+    ours = medianTiming(o.repeat, [&] { a = features::computeEigenFeatures(cloud, window, opt); });
+    ref = medianTiming(refRepeat, [&] { b = features::computeGridFeaturesReference(cloud, window, opt); });
     refName = "eigen_window_scan_selfadjoint_solver";
     out["neighbourhood"] = "grid_window";
     out["width"] = cloud.grid.cols;
@@ -157,8 +128,8 @@ void runBenchFeatures(const BenchFeaturesOptions& o) {
     out["agreement"] = nlohmann::json::array({agreementJson(a, b)});
   } else {
     std::vector<features::EigenFeatureSet> a, b;
-    ours = timed(o.repeat, [&] { a = features::computeEigenFeaturesMultiScale(cloud, radii, o.minPoints, opt); });
-    ref = timed(refRepeat, [&] { b = features::computeEigenFeaturesReference(cloud, radii, o.minPoints, opt); });
+    ours = medianTiming(o.repeat, [&] { a = features::computeEigenFeaturesMultiScale(cloud, radii, o.minPoints, opt); });
+    ref = medianTiming(refRepeat, [&] { b = features::computeEigenFeaturesReference(cloud, radii, o.minPoints, opt); });
     refName = "nanoflann_radius_per_scale_eigen_selfadjoint_solver";
     out["neighbourhood"] = "radius";
     out["radii"] = radii;
