@@ -2,10 +2,12 @@
 // docs/methods.md reports for CWFID), per image, mean and pooled.
 //
 //   build/bin/sylva_spreading_cwfid DATASET [--params P.json] [--set key=value ...]
-//                                   [--subset all|even|odd] [--verbose]
+//                                   [--subset all|even|odd] [--limit N] [--verbose]
 //
 // DATASET is any dataset spec (cwfid:DIR, csv:FILE, synthetic:DIR). --subset picks items by
 // position in the sorted item list (even = 0, 2, 4, ...), for train/test splits.
+#include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -13,13 +15,16 @@
 
 #include "sylva/core/error.hpp"
 #include "sylva/eval/binary_metrics.hpp"
+#include "sylva/io/atomic_write.hpp"
 #include "sylva/io/dataset.hpp"
+#include "sylva/spectral/indices.hpp"
+#include "sylva/spectral/threshold.hpp"
 #include "sylva/vegetation/spreading_detector.hpp"
 
 int main(int argc, char** argv) {
   using namespace sylva;
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s DATASET [--params P.json] [--set key=value ...] [--subset all|even|odd] [--verbose]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s DATASET [--params P.json] [--set key=value ...] [--subset all|even|odd] [--limit N] [--verbose]\n", argv[0]);
     return 1;
   }
   try {
@@ -27,6 +32,10 @@ int main(int argc, char** argv) {
     vegetation::SpreadingParams p;
     std::string subset = "all";
     bool verbose = false;
+    int limit = 1 << 30;
+    bool oracle = false;  // only the per-image best NDVI threshold (an upper bound for thresholds)
+    std::string dump;  // folder for error maps: green TP, red FP, blue FN
+    double ndviT = std::nan("");  // also report the fixed-threshold NDVI baseline
     for (int a = 2; a < argc; ++a) {
       const std::string arg = argv[a];
       if (arg == "--params" && a + 1 < argc) {
@@ -38,6 +47,14 @@ int main(int argc, char** argv) {
         p.applyOverride(kv.substr(0, eq), kv.substr(eq + 1));
       } else if (arg == "--subset" && a + 1 < argc) {
         subset = argv[++a];
+      } else if (arg == "--limit" && a + 1 < argc) {
+        limit = std::stoi(argv[++a]);
+      } else if (arg == "--ndvi" && a + 1 < argc) {
+        ndviT = std::stod(argv[++a]);
+      } else if (arg == "--dump" && a + 1 < argc) {
+        dump = argv[++a];
+      } else if (arg == "--oracle") {
+        oracle = true;
       } else if (arg == "--verbose") {
         verbose = true;
       } else {
@@ -45,20 +62,49 @@ int main(int argc, char** argv) {
       }
     }
     const vegetation::SpreadingDetector det(p);
-    eval::BinaryConfusion pooled;
+    eval::BinaryConfusion pooled, baseline;
+    double sumBase = 0.0;
     double sumIou = 0.0, sumMs = 0.0;
     int n = 0;
     for (std::size_t i = 0; i < ds.items.size(); ++i) {
       if ((subset == "even" && i % 2) || (subset == "odd" && !(i % 2))) continue;
+      if (n >= limit) break;
       const io::DatasetItem& item = ds.items[i];
       const MultispectralImage img = io::loadItemImage(item);
       const cv::Mat truth = io::loadItemTruth(item, img.size());
+      if (oracle) {
+        const cv::Mat nd = spectral::computeIndex(spectral::IndexKind::Ndvi, img);
+        double best = 0.0, bestT = 0.0;
+        for (int k = 5; k <= 60; ++k) {
+          const double iou = eval::comparePixels(spectral::thresholdMask(nd, k * 0.01), truth).iou();
+          if (iou > best) best = iou, bestT = k * 0.01;
+        }
+        std::printf("%s oracle t %.2f iou %.4f\n", item.id.c_str(), bestT, best);
+        sumIou += best;
+        ++n;
+        continue;
+      }
       const vegetation::SpreadingResult r = det.detect(img);
       const eval::BinaryConfusion c = eval::comparePixels(r.mask, truth);
       pooled += c;
+      if (!dump.empty()) {
+        cv::Mat err(truth.size(), CV_8UC3, cv::Scalar(0, 0, 0));
+        err.setTo(cv::Scalar(0, 160, 0), r.mask & truth);
+        err.setTo(cv::Scalar(0, 0, 255), r.mask & ~truth);
+        err.setTo(cv::Scalar(255, 0, 0), ~r.mask & truth);
+        io::writeImageAtomic(std::filesystem::path(dump) / (item.id + "_err.png"), err);
+      }
       sumIou += c.iou();
       sumMs += r.ms.total;
       ++n;
+      if (std::isfinite(ndviT)) {
+        const cv::Mat nd = spectral::computeIndex(spectral::IndexKind::Ndvi, img);
+        const eval::BinaryConfusion b = eval::comparePixels(spectral::thresholdMask(nd, ndviT), truth);
+        baseline += b;
+        sumBase += b.iou();
+        if (verbose)
+          std::printf("%s ndvi>=%.3f iou %.4f P %.3f R %.3f\n", item.id.c_str(), ndviT, b.iou(), b.precision(), b.recall());
+      }
       if (verbose)
         std::printf("%s iou %.4f P %.3f R %.3f seedIou %.4f it %d c %.1f segments %d ms %.1f\n", item.id.c_str(), c.iou(), c.precision(), c.recall(),
                     eval::comparePixels(r.seedMask, truth).iou(), r.iterations, r.spreadScaleUsed,
@@ -66,6 +112,8 @@ int main(int argc, char** argv) {
     }
     std::printf("images %d mean_iou %.4f pooled_iou %.4f mean_ms %.1f\n", n, n ? sumIou / n : 0.0, pooled.iou(),
                 n ? sumMs / n : 0.0);
+    if (std::isfinite(ndviT))
+      std::printf("baseline ndvi>=%.3f mean_iou %.4f pooled_iou %.4f\n", ndviT, n ? sumBase / n : 0.0, baseline.iou());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

@@ -34,5 +34,11 @@ CLI::App* benchGroup(CLI::App& app);
 
 void registerFeaturesCommand(CLI::App& app, Context& ctx);
 void registerBenchTextureCommand(CLI::App& app, Context& ctx);
+void registerBenchSpreadingCommand(CLI::App& app, Context& ctx);
+
+// The "train" parent command: returns the existing one or creates it, so several files can add
+// `sylva train <method>` subcommands (train_spreading_command.cpp).
+CLI::App* trainGroup(CLI::App& app);
+void registerTrainSpreadingCommand(CLI::App& app, Context& ctx);
 
 }  // namespace sylva::cli

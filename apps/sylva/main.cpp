@@ -42,6 +42,8 @@ int main(int argc, char** argv) {
   sylva::cli::registerBenchCommand(app, ctx);
   sylva::cli::registerFeaturesCommand(app, ctx);
   sylva::cli::registerBenchTextureCommand(app, ctx);
+  sylva::cli::registerBenchSpreadingCommand(app, ctx);
+  sylva::cli::registerTrainSpreadingCommand(app, ctx);
   app.require_subcommand(1);
 
   try {

@@ -238,6 +238,15 @@ void SpreadingParams::applyOverride(std::string_view key, std::string_view value
   }() + ")");
 }
 
+void applyOverrides(SpreadingParams& params, const std::vector<std::string>& keyValues) {
+  for (const std::string& kv : keyValues) {
+    const std::size_t eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0) throw Error("--set", "expected key=value, got '" + kv + "'");
+    params.applyOverride(std::string_view(kv).substr(0, eq), std::string_view(kv).substr(eq + 1));
+  }
+  params.validate();
+}
+
 std::vector<std::string> SpreadingParams::overrideKeys() {
   SpreadingParams p;
   std::vector<std::string> out;

@@ -134,6 +134,10 @@ struct SpreadingParams {
   static std::vector<std::string> overrideKeys();
 };
 
+// Each entry "key=value" (the CLI's repeated `--set spreading.key=value`), applied in order, then
+// validate(). Throws sylva::Error("--set", ...) for an entry without '='.
+void applyOverrides(SpreadingParams& params, const std::vector<std::string>& keyValues);
+
 // JSON: {"spreading": {field: value, ...}} or the bare object; unknown keys are errors.
 nlohmann::json toJson(const SpreadingParams& params);
 SpreadingParams spreadingParamsFromJson(const nlohmann::json& j, const SpreadingParams& base = {});

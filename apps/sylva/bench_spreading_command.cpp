@@ -1,0 +1,176 @@
+// sylva bench spreading — time the whole spreading detector (segmentation + texture + spreading)
+// on one image, with the per-stage breakdown, against the seed step alone (IndexDetector, the
+// NDVI/MNDVI rule of §6.4 step 1; ExG + Otsu for RGB-only images) measured in the same run.
+//
+//   sylva bench spreading --input IMG... --layout L [--resize 640x480] [--threads 2] [--repeat 10]
+//                         [--params P.json] [--set key=value ...] [--json]
+//
+// Prints ONE JSON object (with --json):
+//   {"stage": "spreading", "width", "height", "threads", "repeat", "median_ms", "median_cpu_ms",
+//    "stages": {"segmentation", "texture", "seeds", "vision_spreading", "spectral_spreading",
+//               "total"} (median ms each), "iterations", "superpixels",
+//    "reference": {"name", "median_ms"}}
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cli_util.hpp"
+#include "command.hpp"
+#include "sylva/core/error.hpp"
+#include "sylva/io/band_layout.hpp"
+#include "sylva/vegetation/index_detector.hpp"
+#include "sylva/vegetation/spreading_detector.hpp"
+
+namespace sylva::cli {
+namespace {
+
+struct BenchSpreadingOptions {
+  std::vector<std::string> inputs;
+  std::string layout;
+  std::string resize;
+  std::string params;
+  std::vector<std::string> sets;
+  int threads = 2;
+  int repeat = 10;
+  bool json = false;
+};
+
+double medianOf(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double cpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+MultispectralImage resized(const MultispectralImage& img, cv::Size size) {
+  MultispectralImage out(size, img.sourceMax());
+  for (Band b : img.bands()) {
+    cv::Mat r;
+    cv::resize(img.band(b), r, size, 0, 0, cv::INTER_AREA);
+    out.setBand(b, r);
+  }
+  if (!img.validMask().empty()) {
+    cv::Mat v;
+    cv::resize(img.validMask(), v, size, 0, 0, cv::INTER_NEAREST);
+    out.setValidMask(v);
+  }
+  return out;
+}
+
+void runBenchSpreading(const BenchSpreadingOptions& o) {
+  if (o.repeat < 1 || o.repeat > 10000) throw Error("--repeat", "must be in [1, 10000]");
+  if (o.threads < 1 || o.threads > 256) throw Error("--threads", "must be in [1, 256]");
+  if (o.layout.empty()) throw Error("--layout", "required (known: " + knownLayouts() + ")");
+  vegetation::SpreadingParams p;
+  if (!o.params.empty()) p = vegetation::loadSpreadingParams(o.params, p);
+  vegetation::applyOverrides(p, o.sets);
+  const std::vector<std::filesystem::path> files(o.inputs.begin(), o.inputs.end());
+  MultispectralImage img = io::readImage(o.layout, files);
+  if (!o.resize.empty()) img = resized(img, parseSize(o.resize, "--resize"));
+
+  const int saved = cv::getNumThreads();
+  cv::setNumThreads(o.threads);
+  const vegetation::SpreadingDetector det(p);
+  vegetation::SpreadingResult r = det.detect(img);  // warm-up: lazy initialisation, first touch
+  std::vector<double> wall, cpu, seg, tex, seeds, vis, spec, total;
+  for (int i = 0; i < o.repeat; ++i) {
+    const auto a = std::chrono::steady_clock::now();
+    const double c = cpuMs();
+    r = det.detect(img);
+    cpu.push_back(cpuMs() - c);
+    wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+    seg.push_back(r.ms.segmentation);
+    tex.push_back(r.ms.texture);
+    seeds.push_back(r.ms.seeds);
+    vis.push_back(r.ms.visionSpreading);
+    spec.push_back(r.ms.spectralSpreading);
+    total.push_back(r.ms.total);
+  }
+  // Reference: the seed step alone, as IndexDetector does it.
+  vegetation::IndexDetectorParams ip;
+  std::string refName = "index_detector_seed_ndvi_mndvi";
+  if (r.rgbOnly) {
+    ip.index = p.rgbIndex;
+    ip.mode = vegetation::ThresholdMode::Otsu;
+    refName = "index_detector_otsu_" + std::string(spectral::indexName(p.rgbIndex));
+  } else {
+    ip.mode = vegetation::ThresholdMode::Seed;
+    ip.tau = p.tauUp;
+    ip.eta = p.etaUp;
+  }
+  const vegetation::IndexDetector ref(ip);
+  (void)ref.detect(img);
+  std::vector<double> refWall;
+  for (int i = 0; i < o.repeat; ++i) {
+    const auto a = std::chrono::steady_clock::now();
+    (void)ref.detect(img);
+    refWall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
+  }
+  cv::setNumThreads(saved);
+
+  const nlohmann::json out = {
+      {"stage", "spreading"},
+      {"width", img.cols()},
+      {"height", img.rows()},
+      {"threads", o.threads},
+      {"repeat", o.repeat},
+      {"median_ms", medianOf(wall)},
+      {"median_cpu_ms", medianOf(cpu)},
+      {"stages",
+       {{"segmentation", medianOf(seg)},
+        {"texture", medianOf(tex)},
+        {"seeds", medianOf(seeds)},
+        {"vision_spreading", medianOf(vis)},
+        {"spectral_spreading", medianOf(spec)},
+        {"total", medianOf(total)}}},
+      {"iterations", r.iterations},
+      {"superpixels", r.superpixels.count},
+      {"rgb_only", r.rgbOnly},
+      {"reference", {{"name", refName}, {"median_ms", medianOf(refWall)}}}};
+  if (o.json) {
+    std::printf("%s\n", out.dump().c_str());
+  } else {
+    std::printf("spreading %dx%d, %d thread(s): %.2f ms (segmentation %.2f, texture %.2f, seeds %.2f, "
+                "vision %.2f, spectral %.2f; %d iterations); seed step alone %.2f ms\n",
+                img.cols(), img.rows(), o.threads, medianOf(wall), medianOf(seg), medianOf(tex), medianOf(seeds),
+                medianOf(vis), medianOf(spec), r.iterations, medianOf(refWall));
+  }
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+void registerBenchSpreadingCommand(CLI::App& app, Context& /*ctx*/) {
+  auto o = std::make_shared<BenchSpreadingOptions>();
+  CLI::App* cmd = benchGroup(app)->add_subcommand(
+      "spreading", "Time the spreading detector end to end with a per-stage breakdown");
+  cmd->add_option("--input", o->inputs, "The image's file(s), in the layout's slot order")->required();
+  cmd->add_option("--layout", o->layout, "Band layout (" + knownLayouts() + ")")->required();
+  cmd->add_option("--resize", o->resize, "Resize every band first (INTER_AREA), e.g. 640x480");
+  cmd->add_option("--threads", o->threads, "cv::setNumThreads for the run")->capture_default_str();
+  cmd->add_option("--repeat", o->repeat, "Timed runs (median reported)")->capture_default_str();
+  cmd->add_option("--params", o->params, "Spreading parameter file (JSON)");
+  cmd->add_option("--set", o->sets, "Override a parameter, e.g. --set spreading.spreadScale=1.8 (repeatable)");
+  cmd->add_flag("--json", o->json, "Print one JSON object");
+  cmd->footer(
+      "Example:\n"
+      "  sylva bench spreading --input scene_rgb.png scene_nir.png --layout rgb+nir --resize 640x480 \\\n"
+      "      --threads 2 --repeat 20 --json");
+  cmd->callback([o] { runBenchSpreading(*o); });
+}
+
+}  // namespace sylva::cli
