@@ -99,9 +99,10 @@ struct SpreadingParams {
   double darkShare = 0.30;
 
   // Eq. 6.17 weights, w1 + w2 = 1 (validate() checks it to 1e-9). Learned with
-  // `sylva train spreading` (docs/methods.md says how the shipped values were obtained).
-  double w1 = 0.5;  // texture
-  double w2 = 0.5;  // colour
+  // `sylva train spreading` on CWFID's even half (data/params/spreading_cwfid.json; the command is
+  // in docs/methods.md): the constraint D_ij <= D_ip is best met with almost only colour.
+  double w1 = 0.03;  // texture
+  double w2 = 0.97;  // colour
   double colourScale = 1.0;  // multiplies C_ij (chromatic coordinates of normalised values)
   ColourSpace colourSpace = ColourSpace::Auto;
   TextureSign textureSign = TextureSign::Absolute;
@@ -110,17 +111,24 @@ struct SpreadingParams {
 
   SpreadUnit spreadUnit = SpreadUnit::Superpixel;
   int connectivity = 4;  // 4 or 8: pixel neighbours (and region adjacency) of the spreading graph
-  // A superpixel is a tree node when at least this share of its pixels is in sVeg.
-  double treeShare = 0.1;
+  // A superpixel is a tree node when it holds at least one sVeg pixel and at least this share of
+  // its pixels is in sVeg. 0 (any sVeg pixel) measured best on CWFID's training half (0.5 lost
+  // 0.06–0.14 mean IoU: seeds of small plants rarely fill half a superpixel); docs/methods.md.
+  double treeShare = 0.0;
   // Step 7: stop when |added| / |VbS ∪ SRbS| <= tolerance; never more than maxIterations rounds.
-  double tolerance = 0.01;
+  // 0 = repeat until a round adds nothing: SRbS holds many pixels far from every tree node, so
+  // the ratio is small from round 1 on and a tolerance of a few percent stops after one round
+  // (docs/methods.md has the CWFID numbers).
+  double tolerance = 0.0;
   int maxIterations = 30;
 
-  // Step 2 superpixels (segmentation of the colour bands; red + nir for a red+NIR image).
+  // Step 2 superpixels (segmentation of the colour bands; red + nir for a red+NIR image). k in
+  // 8-bit units: 100 (finer than the segmentation module's 300, which merged small plants with
+  // soil; docs/methods.md has the CWFID numbers).
   segmentation::ImageParams segmentation = [] {
     segmentation::ImageParams p;
     p.sigma = 0.5;
-    p.k = 300.0;
+    p.k = 100.0;
     p.minSize = 100;
     return p;
   }();
