@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <limits>
 #include <utility>
 
@@ -69,22 +70,6 @@ std::vector<cv::Mat> spreadingChroma(const MultispectralImage& img, const Spread
 }
 
 namespace {
-
-// 255 where a >= ta (and b >= tb when b is present); NaN fails.
-void thresholdPair(const cv::Mat& a, double ta, const cv::Mat& b, double tb, cv::Mat& out) {
-  out.create(a.size(), CV_8U);
-  const float fa = static_cast<float>(ta), fb = static_cast<float>(tb);
-  for (int y = 0; y < a.rows; ++y) {
-    const float* pa = a.ptr<float>(y);
-    const float* pb = b.empty() ? nullptr : b.ptr<float>(y);
-    unsigned char* o = out.ptr<unsigned char>(y);
-    if (pb) {
-      for (int x = 0; x < a.cols; ++x) o[x] = (pa[x] >= fa && pb[x] >= fb) ? 255 : 0;
-    } else {
-      for (int x = 0; x < a.cols; ++x) o[x] = pa[x] >= fa ? 255 : 0;
-    }
-  }
-}
 
 }  // namespace
 
@@ -320,29 +305,49 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& image, Spre
   in.chroma = spreadingChroma(image, p);
   t.seeds += msSince(t0);
 
-  // Step 2: superpixels of the colour bands, then the unstructured-texture confidence.
-  t0 = Clock::now();
+  // Step 2: superpixels of the colour bands and the Gabor bank, which does not depend on the
+  // superpixels, run as two concurrent tasks (on one thread they run one after the other; each
+  // task's arithmetic is the same either way, so the results do not depend on the thread count).
+  // Then the region part of the texture (T_d against each superpixel's orientation, T_R).
   std::vector<Band> segBands;
   if (hasRgb(image))
     segBands = {Band::Red, Band::Green, Band::Blue};
   else
     segBands = image.bands();
-  segmentation::Workspace ws;
-  in.superpixels = segmentation::segmentImage(image, segBands, p.segmentation, &ws);
-  t.segmentation += msSince(t0);
-
-  t0 = Clock::now();
   TextureBand tb = p.textureBand;
   if (tb == TextureBand::Auto) tb = hasRgb(image) || !image.has(Band::Nir) ? TextureBand::VisibleGrey : TextureBand::Nir;
   if (tb == TextureBand::Nir && !image.has(Band::Nir))
     throw Error("spreading.textureBand", "nir texture needs the nir band, which the image lacks");
   const cv::Mat gray = tb == TextureBand::Nir ? features::textureGray(image, Band::Nir) : features::textureGray(image);
+  const features::GaborBank bank(p.texture.bank);
+  features::GaborEnergy energy;
+  std::exception_ptr failure[2];
+  double taskMs[2] = {0.0, 0.0};
+  cv::parallel_for_(cv::Range(0, 2), [&](const cv::Range& range) {
+    for (int task = range.start; task < range.end; ++task) {
+      const auto start = Clock::now();
+      try {
+        if (task == 0) {
+          segmentation::Workspace ws;
+          in.superpixels = segmentation::segmentImage(image, segBands, p.segmentation, &ws);
+        } else {
+          bank.energy(gray, energy);
+        }
+      } catch (...) {
+        failure[task] = std::current_exception();
+      }
+      taskMs[task] = msSince(start);
+    }
+  }, 2);
+  for (const std::exception_ptr& e : failure)
+    if (e) std::rethrow_exception(e);
+  t.segmentation += taskMs[0];
+  t0 = Clock::now();
   const features::UnstructuredTextureEstimator est(p.texture);
-  features::UnstructuredTexture tex;
-  est.compute(gray, in.superpixels, tex);
+  features::UnstructuredTexture tex = est.fromEnergy(std::move(energy), in.superpixels);
   in.regionTexture = std::move(tex.confidence);
   in.textureConfidence = tex.confidenceMap;
-  t.texture += msSince(t0);
+  t.texture += taskMs[1] + msSince(t0);
   return in;
 }
 
@@ -356,87 +361,178 @@ SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTi
   r.superpixels = in.superpixels;
   r.textureConfidence = in.textureConfidence;
   r.spreadScaleUsed = (p.autoSpreadScale && in.lighting == Lighting::Harsh) ? p.spreadScaleHarsh : p.spreadScale;
-
-  auto t0 = Clock::now();
-  thresholdPair(in.seedIndex, in.tUp, in.seedIndex2, in.eUp, r.seedMask);
-  cv::Mat sVeg = r.seedMask.clone();
-  t.seeds += msSince(t0);
-
-  t0 = Clock::now();
-  const SpreadingGraph g = buildSpreadingGraph(in, p);
-  t.visionSpreading += msSince(t0);
-
   const cv::Mat& labels = in.superpixels.labels;
   const bool pixelUnit = p.spreadUnit == SpreadUnit::Pixel;
   const int rows = labels.rows, cols = labels.cols;
-  double tau = in.tUp, eta = in.eUp;
-  std::vector<std::size_t> inVeg;
-  for (int it = 0; it < p.maxIterations; ++it) {
+  const std::size_t npix = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
+  const int rounds = p.maxIterations;
+
+  // Step 5's thresholds of every round, τ_k = (τ_{k−1} + τ_low)/2 (k = 1..rounds), and for every
+  // pixel the first round whose SRbS holds it (0 = seed, rounds + 1 = never). Both sequences only
+  // decrease, so SRbS_k = {enter <= k} and every round's SRbS test is one comparison.
+  auto t0 = Clock::now();
+  std::vector<float> tauK(static_cast<std::size_t>(rounds) + 1), etaK(static_cast<std::size_t>(rounds) + 1);
+  {
+    double tau = in.tUp, eta = in.eUp;
+    tauK[0] = static_cast<float>(tau);
+    etaK[0] = static_cast<float>(eta);
+    for (int k = 1; k <= rounds; ++k) {
+      tau = 0.5 * (tau + in.tLow);
+      eta = 0.5 * (eta + in.eLow);
+      tauK[static_cast<std::size_t>(k)] = static_cast<float>(tau);
+      etaK[static_cast<std::size_t>(k)] = static_cast<float>(eta);
+    }
+  }
+  const bool two = !in.seedIndex2.empty();
+  std::vector<std::uint16_t> enter(npix);
+  std::vector<std::size_t> enterCount(static_cast<std::size_t>(rounds) + 2, 0);
+  for (int y = 0; y < rows; ++y) {
+    const float* a = in.seedIndex.ptr<float>(y);
+    const float* b = two ? in.seedIndex2.ptr<float>(y) : nullptr;
+    std::uint16_t* e = enter.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(cols);
+    for (int x = 0; x < cols; ++x) {
+      const float va = a[x], vb = b ? b[x] : 0.0f;
+      auto passes = [&](int k) {
+        return va >= tauK[static_cast<std::size_t>(k)] && (!b || vb >= etaK[static_cast<std::size_t>(k)]);
+      };
+      int k = rounds + 1;
+      if (passes(rounds)) {  // binary search for the first passing round (monotone in k)
+        int lo = 0, hi = rounds;
+        while (lo < hi) {
+          const int mid = (lo + hi) / 2;
+          if (passes(mid)) hi = mid; else lo = mid + 1;
+        }
+        k = lo;
+      }
+      e[x] = static_cast<std::uint16_t>(k);
+      ++enterCount[static_cast<std::size_t>(k)];
+    }
+  }
+  r.seedMask.create(labels.size(), CV_8U);
+  std::vector<unsigned char> inVegPix(npix, 0);
+  std::size_t vegCount = 0;
+  for (int y = 0; y < rows; ++y) {
+    unsigned char* o = r.seedMask.ptr<unsigned char>(y);
+    const std::uint16_t* e = enter.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(cols);
+    unsigned char* v = inVegPix.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(cols);
+    for (int x = 0; x < cols; ++x) {
+      o[x] = e[x] == 0 ? 255 : 0;
+      v[x] = e[x] == 0;
+      vegCount += e[x] == 0;
+    }
+  }
+  t.seeds += msSince(t0);
+
+  // The graph and, per node, its pixels (CSR by node id, raster order) and its sVeg count.
+  t0 = Clock::now();
+  const SpreadingGraph g = buildSpreadingGraph(in, p);
+  std::vector<int> pixStart, pixList;
+  std::vector<std::size_t> nodeVeg(static_cast<std::size_t>(g.nodes), 0);
+  if (!pixelUnit) {
+    pixStart.assign(static_cast<std::size_t>(g.nodes) + 1, 0);
+    for (int y = 0; y < rows; ++y) {
+      const int* l = labels.ptr<int>(y);
+      for (int x = 0; x < cols; ++x)
+        if (l[x] >= 0) ++pixStart[static_cast<std::size_t>(l[x]) + 1];
+    }
+    for (std::size_t n = 0; n < static_cast<std::size_t>(g.nodes); ++n) pixStart[n + 1] += pixStart[n];
+    pixList.resize(static_cast<std::size_t>(pixStart.back()));
+    std::vector<int> fill(pixStart.begin(), pixStart.end() - 1);
+    for (int y = 0; y < rows; ++y) {
+      const int* l = labels.ptr<int>(y);
+      for (int x = 0; x < cols; ++x) {
+        if (l[x] < 0) continue;
+        const int pix = y * cols + x;
+        pixList[static_cast<std::size_t>(fill[static_cast<std::size_t>(l[x])]++)] = pix;
+        nodeVeg[static_cast<std::size_t>(l[x])] += inVegPix[static_cast<std::size_t>(pix)];
+      }
+    }
+  } else {
+    for (std::size_t n = 0; n < npix; ++n) nodeVeg[n] = inVegPix[n];
+  }
+  t.visionSpreading += msSince(t0);
+
+  auto nodeOf = [&](std::size_t pix) {
+    if (pixelUnit) return static_cast<int>(pix);
+    const std::size_t c = static_cast<std::size_t>(cols);
+    return labels.ptr<int>(static_cast<int>(pix / c))[pix % c];
+  };
+  std::vector<unsigned char> vbs;
+  std::size_t srbsCount = enterCount[0];  // |SRbS_k|, cumulative
+  for (int it = 1; it <= rounds; ++it) {
     // Steps 3–4: tree nodes from sVeg, vision-based spreading.
     t0 = Clock::now();
     std::vector<unsigned char> tree(static_cast<std::size_t>(g.nodes), 0);
-    if (pixelUnit) {
-      for (int y = 0; y < rows; ++y) {
-        const unsigned char* s = sVeg.ptr<unsigned char>(y);
-        for (int x = 0; x < cols; ++x) tree[static_cast<std::size_t>(y * cols + x)] = s[x] ? 1 : 0;
-      }
-    } else {
-      inVeg.assign(static_cast<std::size_t>(g.nodes), 0);
-      for (int y = 0; y < rows; ++y) {
-        const unsigned char* s = sVeg.ptr<unsigned char>(y);
-        const int* l = labels.ptr<int>(y);
-        for (int x = 0; x < cols; ++x)
-          if (s[x] && l[x] >= 0) ++inVeg[static_cast<std::size_t>(l[x])];
-      }
-      for (std::size_t n = 0; n < tree.size(); ++n)
-        tree[n] = in.superpixels.size[n] > 0 &&
-                  static_cast<double>(inVeg[n]) >= p.treeShare * static_cast<double>(in.superpixels.size[n]) &&
-                  inVeg[n] > 0;
+    for (std::size_t n = 0; n < tree.size(); ++n) {
+      const double size = pixelUnit ? 1.0 : static_cast<double>(pixStart[n + 1] - pixStart[n]);
+      tree[n] = nodeVeg[n] > 0 && static_cast<double>(nodeVeg[n]) >= p.treeShare * size;
     }
-    const std::vector<unsigned char> vbs = visionSpread(g, tree, p, r.spreadScaleUsed);
-    r.visionMask.create(labels.size(), CV_8U);
-    for (int y = 0; y < rows; ++y) {
-      const int* l = labels.ptr<int>(y);
-      unsigned char* o = r.visionMask.ptr<unsigned char>(y);
-      for (int x = 0; x < cols; ++x) {
-        const std::size_t n = pixelUnit ? static_cast<std::size_t>(y * cols + x) : static_cast<std::size_t>(l[x]);
-        o[x] = (l[x] >= 0 && vbs[n]) ? 255 : 0;
-      }
-    }
+    vbs = visionSpread(g, tree, p, r.spreadScaleUsed);
     t.visionSpreading += msSince(t0);
 
-    // Steps 5–7.
+    // Steps 5–7 on the pixels of the VbS nodes: added = VbS ∩ SRbS_it outside sVeg. sVeg ⊂ SRbS
+    // always (seeds pass every round's thresholds, added pixels passed an earlier, stricter one),
+    // so |SRbS \ sVeg| = |SRbS| − |sVeg|.
     t0 = Clock::now();
-    tau = 0.5 * (tau + in.tLow);
-    eta = 0.5 * (eta + in.eLow);
-    thresholdPair(in.seedIndex, tau, in.seedIndex2, eta, r.spectralMask);
-    std::size_t added = 0, candidates = 0;
-    for (int y = 0; y < rows; ++y) {
-      unsigned char* s = sVeg.ptr<unsigned char>(y);
-      const unsigned char* v = r.visionMask.ptr<unsigned char>(y);
-      const unsigned char* sp = r.spectralMask.ptr<unsigned char>(y);
-      for (int x = 0; x < cols; ++x) {
-        if (s[x]) continue;
-        candidates += (v[x] | sp[x]) != 0;
-        if (v[x] & sp[x]) {
-          s[x] = 255;
-          ++added;
-        }
+    srbsCount += enterCount[static_cast<std::size_t>(it)];
+    std::size_t vbsOut = 0, vbsSrbsOut = 0;
+    std::vector<std::size_t> addedPix;
+    auto visit = [&](std::size_t pix) {
+      if (inVegPix[pix]) return;
+      ++vbsOut;
+      if (enter[pix] <= it) {
+        ++vbsSrbsOut;
+        addedPix.push_back(pix);
+      }
+    };
+    for (std::size_t n = 0; n < vbs.size(); ++n) {
+      if (!vbs[n]) continue;
+      if (pixelUnit) {
+        visit(n);
+      } else {
+        for (int k = pixStart[n]; k < pixStart[n + 1]; ++k) visit(static_cast<std::size_t>(pixList[static_cast<std::size_t>(k)]));
       }
     }
+    const std::size_t candidates = vbsOut + (srbsCount - vegCount) - vbsSrbsOut;
+    for (std::size_t pix : addedPix) {
+      inVegPix[pix] = 1;
+      ++nodeVeg[static_cast<std::size_t>(nodeOf(pix))];
+    }
+    vegCount += addedPix.size();
     t.spectralSpreading += msSince(t0);
-    r.iterations = it + 1;
-    const double ratio = candidates ? static_cast<double>(added) / static_cast<double>(candidates) : 0.0;
+    r.iterations = it;
+    r.etaFinal = two ? static_cast<double>(etaK[static_cast<std::size_t>(it)]) : std::numeric_limits<double>::quiet_NaN();
+    const double ratio = candidates ? static_cast<double>(addedPix.size()) / static_cast<double>(candidates) : 0.0;
     r.addedRatio.push_back(ratio);
     if (ratio <= p.tolerance) break;
   }
-  if (r.iterations == 0) {  // maxIterations validated >= 1; kept for clarity of the outputs
-    r.visionMask = cv::Mat::zeros(labels.size(), CV_8U);
-    r.spectralMask = cv::Mat::zeros(labels.size(), CV_8U);
+  // τ of the last round in double (tauK holds the float the comparisons used).
+  {
+    double tau = in.tUp;
+    for (int k = 0; k < r.iterations; ++k) tau = 0.5 * (tau + in.tLow);
+    r.tauFinal = tau;
   }
-  r.tauFinal = tau;
-  r.etaFinal = in.seedIndex2.empty() ? std::numeric_limits<double>::quiet_NaN() : eta;
-  r.mask = sVeg;
+
+  // Output masks of the last round.
+  t0 = Clock::now();
+  r.mask.create(labels.size(), CV_8U);
+  r.visionMask.create(labels.size(), CV_8U);
+  r.spectralMask.create(labels.size(), CV_8U);
+  for (int y = 0; y < rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    unsigned char* m = r.mask.ptr<unsigned char>(y);
+    unsigned char* v = r.visionMask.ptr<unsigned char>(y);
+    unsigned char* s = r.spectralMask.ptr<unsigned char>(y);
+    const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(cols);
+    for (int x = 0; x < cols; ++x) {
+      const std::size_t pix = row + static_cast<std::size_t>(x);
+      m[x] = inVegPix[pix] ? 255 : 0;
+      const std::size_t n = pixelUnit ? pix : static_cast<std::size_t>(l[x]);
+      v[x] = (l[x] >= 0 && vbs[n]) ? 255 : 0;
+      s[x] = enter[pix] <= r.iterations ? 255 : 0;
+    }
+  }
+  t.spectralSpreading += msSince(t0);
   return r;
 }
 

@@ -152,9 +152,11 @@ SpreadingParams spreadingParamsFromJson(const nlohmann::json& j, const Spreading
 // Reads a params file written by `sylva train spreading` (or by hand). Throws sylva::Error(path, ...).
 SpreadingParams loadSpreadingParams(const std::filesystem::path& path, const SpreadingParams& base = {});
 
+// Milliseconds (wall). The superpixels and the Gabor bank run as two concurrent tasks when
+// OpenCV has 2+ threads, so segmentation + texture can exceed their share of total.
 struct SpreadingTimings {
   double segmentation = 0, texture = 0, seeds = 0, visionSpreading = 0, spectralSpreading = 0,
-         total = 0;  // milliseconds (wall)
+         total = 0;
 };
 
 struct SpreadingResult {
