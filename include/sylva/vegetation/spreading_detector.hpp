@@ -23,8 +23,9 @@
 // - Results are identical for any thread count (parallel parts write disjoint outputs; all
 //   reductions and the spreading itself are serial in a fixed order). detect() is const and
 //   thread-safe (per-call workspaces, no globals).
-// - Complexity per iteration: O(N) pixel work + O(V + E) on the spreading graph; the number of
-//   iterations is bounded by maxIterations.
+// - Complexity: O(N log maxIterations) once (each pixel's first SRbS round, by binary search over
+//   the halving thresholds), then per round O(V + E) on the spreading graph plus the pixels of
+//   the VbS nodes; at most maxIterations rounds.
 #pragma once
 
 #include <opencv2/core.hpp>
