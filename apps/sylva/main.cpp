@@ -46,6 +46,8 @@ int main(int argc, char** argv) {
   sylva::cli::registerTrainStructureCommand(app, ctx);
   sylva::cli::registerClassifyCommand(app, ctx);
   sylva::cli::registerEvalCloudCommand(app, ctx);
+  sylva::cli::registerBenchSpreadingCommand(app, ctx);
+  sylva::cli::registerTrainSpreadingCommand(app, ctx);
   app.require_subcommand(1);
 
   try {

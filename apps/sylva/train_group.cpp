@@ -1,4 +1,5 @@
-#include "train_group.hpp"
+// The "train" parent command (declared in command.hpp).
+#include "command.hpp"
 
 #include <vector>
 
@@ -7,7 +8,7 @@ namespace sylva::cli {
 CLI::App* trainGroup(CLI::App& app) {
   const std::vector<CLI::App*> found = app.get_subcommands([](CLI::App* s) { return s->get_name() == "train"; });
   if (!found.empty()) return found.front();
-  CLI::App* train = app.add_subcommand("train", "Train a model on a labelled dataset");
+  CLI::App* train = app.add_subcommand("train", "Learn a method's model or parameters from a dataset with truth");
   train->require_subcommand(1);
   return train;
 }

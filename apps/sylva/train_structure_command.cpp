@@ -8,7 +8,6 @@
 #include "cloud_support.hpp"
 #include "command.hpp"
 #include "sylva/core/error.hpp"
-#include "train_group.hpp"
 
 namespace sylva::cli {
 namespace {
