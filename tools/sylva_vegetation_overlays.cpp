@@ -6,11 +6,14 @@
 //   uncoloured = correct background (TN).
 //
 //   build/bin/sylva_vegetation_overlays CWFID_DIR OUT_DIR [--methods LIST] [--width PX]
+//                                       [--cwfid-params FILE] [--synth-params FILE]
 //                                       [--cwfid-set KEY=VALUE ...] [--synth-set KEY=VALUE ...]
-//   e.g. build/bin/sylva_vegetation_overlays ../shared/data/cwfid docs/images --cwfid-set useMndvi=false
+//   e.g. build/bin/sylva_vegetation_overlays ../shared/data/cwfid docs/images
+//            --cwfid-params data/params/spreading_cwfid.json   (one line)
 //
-// --cwfid-set / --synth-set override spreading parameters for that half only (CWFID's camera has no
-// active NIR source, and §6.5 says MNDVI is then no longer useful).
+// --cwfid-params / --synth-params load a spreading parameter file (sylva train spreading's output)
+// and --cwfid-set / --synth-set override single parameters, for that half only (CWFID's passive
+// camera needs the CWFID parameter file: the dissertation's MNDVI seed thresholds never fire there).
 // CWFID: the images at positions 0, n/5, 2n/5, 3n/5, 4n/5 of the sorted dataset (layout cwfid,
 // shown as colour infrared: NIR -> red, red -> green and blue). Synthetic: seeds 1..5 at 320x240
 // with the active NIR source (the "led" half of the robustness study), gamma-encoded for display.
@@ -110,6 +113,7 @@ void writePanel(const std::filesystem::path& path, const std::vector<cv::Mat>& r
 int main(int argc, char** argv) {
   if (argc < 3) {
     std::fprintf(stderr, "usage: sylva_vegetation_overlays CWFID_DIR OUT_DIR [--methods LIST] [--width PX]\n"
+                         "       [--cwfid-params FILE] [--synth-params FILE]\n"
                          "       [--cwfid-set KEY=VALUE ...] [--synth-set KEY=VALUE ...]\n"
                          "example: build/bin/sylva_vegetation_overlays ../shared/data/cwfid docs/images\n");
     return 2;
@@ -128,6 +132,9 @@ int main(int argc, char** argv) {
         methodList = value;
       } else if (arg == "--width") {
         width = std::stoi(value);
+      } else if (arg == "--cwfid-params" || arg == "--synth-params") {
+        auto& config = arg == "--cwfid-params" ? cwfidConfig : synthConfig;
+        config.spreading = sylva::vegetation::loadSpreadingParams(value, config.spreading);
       } else if ((arg == "--cwfid-set" || arg == "--synth-set") && eq != std::string::npos) {
         (arg == "--cwfid-set" ? cwfidConfig : synthConfig)
             .spreading.applyOverride(value.substr(0, eq), value.substr(eq + 1));
