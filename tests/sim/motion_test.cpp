@@ -149,7 +149,8 @@ TEST(Motion, StalkPivotsAboutItsBase) {
   for (std::uint32_t i = 0; i < scene.primitives().size(); ++i)
     if (scene.primitives()[i].shape == Shape::Capsule) stalk = i;
   const double t = 0.2;
-  const Primitive& p = anim.sceneAt(t).primitives()[stalk];
+  const Scene blown = anim.sceneAt(t);  // keep the scene alive: p refers into it
+  const Primitive& p = blown.primitives()[stalk];
   EXPECT_EQ(norm(p.a - scene.primitives()[stalk].a), 0.0f);  // the root stays
   const float tip = norm(p.b - scene.primitives()[stalk].b);
   EXPECT_GT(tip, 0.01f);
