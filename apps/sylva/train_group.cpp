@@ -10,6 +10,10 @@ CLI::App* trainGroup(CLI::App& app) {
   if (!found.empty()) return found.front();
   CLI::App* train = app.add_subcommand("train", "Learn a method's model or parameters from a dataset with truth");
   train->require_subcommand(1);
+  train->footer(
+      "Examples:\n"
+      "  sylva train spreading --dataset cwfid:../shared/data/cwfid --split even --out spreading.json\n"
+      "  sylva train structure --dataset oakland:../shared/data/oakland --grouping structure --out m3.json");
   return train;
 }
 
