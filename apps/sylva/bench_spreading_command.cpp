@@ -23,6 +23,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "bench_timing.hpp"
 #include "cli_util.hpp"
 #include "command.hpp"
 #include "sylva/core/error.hpp"
@@ -43,18 +44,6 @@ struct BenchSpreadingOptions {
   int repeat = 10;
   bool json = false;
 };
-
-double medianOf(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-double cpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
-}
 
 MultispectralImage resized(const MultispectralImage& img, cv::Size size) {
   MultispectralImage out(size, img.sourceMax());
@@ -89,9 +78,9 @@ void runBenchSpreading(const BenchSpreadingOptions& o) {
   std::vector<double> wall, cpu, seg, tex, seeds, vis, spec, total;
   for (int i = 0; i < o.repeat; ++i) {
     const auto a = std::chrono::steady_clock::now();
-    const double c = cpuMs();
+    const double c = processCpuMs();
     r = det.detect(img);
-    cpu.push_back(cpuMs() - c);
+    cpu.push_back(processCpuMs() - c);
     wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
     seg.push_back(r.ms.segmentation);
     tex.push_back(r.ms.texture);
@@ -128,26 +117,26 @@ void runBenchSpreading(const BenchSpreadingOptions& o) {
       {"height", img.rows()},
       {"threads", o.threads},
       {"repeat", o.repeat},
-      {"median_ms", medianOf(wall)},
-      {"median_cpu_ms", medianOf(cpu)},
+      {"median_ms", median(wall)},
+      {"median_cpu_ms", median(cpu)},
       {"stages",
-       {{"segmentation", medianOf(seg)},
-        {"texture", medianOf(tex)},
-        {"seeds", medianOf(seeds)},
-        {"vision_spreading", medianOf(vis)},
-        {"spectral_spreading", medianOf(spec)},
-        {"total", medianOf(total)}}},
+       {{"segmentation", median(seg)},
+        {"texture", median(tex)},
+        {"seeds", median(seeds)},
+        {"vision_spreading", median(vis)},
+        {"spectral_spreading", median(spec)},
+        {"total", median(total)}}},
       {"iterations", r.iterations},
       {"superpixels", r.superpixels.count},
       {"rgb_only", r.rgbOnly},
-      {"reference", {{"name", refName}, {"median_ms", medianOf(refWall)}}}};
+      {"reference", {{"name", refName}, {"median_ms", median(refWall)}}}};
   if (o.json) {
     std::printf("%s\n", out.dump().c_str());
   } else {
     std::printf("spreading %dx%d, %d thread(s): %.2f ms (segmentation %.2f, texture %.2f, seeds %.2f, "
                 "vision %.2f, spectral %.2f; %d iterations); seed step alone %.2f ms\n",
-                img.cols(), img.rows(), o.threads, medianOf(wall), medianOf(seg), medianOf(tex), medianOf(seeds),
-                medianOf(vis), medianOf(spec), r.iterations, medianOf(refWall));
+                img.cols(), img.rows(), o.threads, median(wall), median(seg), median(tex), median(seeds),
+                median(vis), median(spec), r.iterations, median(refWall));
   }
   std::fflush(stdout);
 }
