@@ -6,15 +6,10 @@
 #include <nlohmann/json.hpp>
 
 #include "sylva/core/error.hpp"
+#include "metrics_detail.hpp"
 
 namespace sylva::eval {
 namespace {
-
-// A ratio whose denominator is zero is undefined, not 0 or 1: NaN lets the report say so (null).
-double ratio(std::uint64_t num, std::uint64_t den) noexcept {
-  if (den == 0) return std::numeric_limits<double>::quiet_NaN();
-  return static_cast<double>(num) / static_cast<double>(den);
-}
 
 std::string describe(const cv::Mat& m) {
   return std::to_string(m.cols) + "x" + std::to_string(m.rows) + " with " +
@@ -32,12 +27,12 @@ void requireMask(const cv::Mat& m, const char* what, cv::Size size) {
 
 }  // namespace
 
-double BinaryConfusion::iou() const noexcept { return ratio(tp, tp + fp + fn); }
-double BinaryConfusion::precision() const noexcept { return ratio(tp, tp + fp); }
-double BinaryConfusion::recall() const noexcept { return ratio(tp, tp + fn); }
-double BinaryConfusion::f1() const noexcept { return ratio(2 * tp, 2 * tp + fp + fn); }
-double BinaryConfusion::accuracy() const noexcept { return ratio(tp + tn, total()); }
-double BinaryConfusion::tnr() const noexcept { return ratio(tn, tn + fp); }
+double BinaryConfusion::iou() const noexcept { return detail::ratioOrNaN(tp, tp + fp + fn); }
+double BinaryConfusion::precision() const noexcept { return detail::ratioOrNaN(tp, tp + fp); }
+double BinaryConfusion::recall() const noexcept { return detail::ratioOrNaN(tp, tp + fn); }
+double BinaryConfusion::f1() const noexcept { return detail::ratioOrNaN(2 * tp, 2 * tp + fp + fn); }
+double BinaryConfusion::accuracy() const noexcept { return detail::ratioOrNaN(tp + tn, total()); }
+double BinaryConfusion::tnr() const noexcept { return detail::ratioOrNaN(tn, tn + fp); }
 
 BinaryConfusion& BinaryConfusion::operator+=(const BinaryConfusion& other) noexcept {
   tp += other.tp;

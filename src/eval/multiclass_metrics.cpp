@@ -6,18 +6,13 @@
 #include <nlohmann/json.hpp>
 
 #include "sylva/core/error.hpp"
+#include "metrics_detail.hpp"
 
 namespace sylva::eval {
 
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-double ratio(std::uint64_t num, std::uint64_t den) {
-  return den == 0 ? kNaN : static_cast<double>(num) / static_cast<double>(den);
-}
-
-nlohmann::json orNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 }  // namespace
 
@@ -70,16 +65,16 @@ std::uint64_t MulticlassConfusion::predictedCount(int k) const {
   return s;
 }
 
-double MulticlassConfusion::precision(int k) const { return ratio(count(k, k), predictedCount(k)); }
-double MulticlassConfusion::recall(int k) const { return ratio(count(k, k), truthCount(k)); }
+double MulticlassConfusion::precision(int k) const { return detail::ratioOrNaN(count(k, k), predictedCount(k)); }
+double MulticlassConfusion::recall(int k) const { return detail::ratioOrNaN(count(k, k), truthCount(k)); }
 double MulticlassConfusion::iou(int k) const {
-  return ratio(count(k, k), truthCount(k) + predictedCount(k) - count(k, k));
+  return detail::ratioOrNaN(count(k, k), truthCount(k) + predictedCount(k) - count(k, k));
 }
 
 double MulticlassConfusion::overallAccuracy() const noexcept {
   std::uint64_t trace = 0;
   for (std::size_t k = 0; k < names_.size(); ++k) trace += counts_[k * names_.size() + k];
-  return ratio(trace, total_);
+  return detail::ratioOrNaN(trace, total_);
 }
 
 double MulticlassConfusion::balancedAccuracy() const noexcept {
@@ -100,16 +95,16 @@ nlohmann::json MulticlassConfusion::toJson() const {
     for (int p = 0; p < classCount(); ++p) row.push_back(count(t, p));
     rows.push_back(row);
     perClass.push_back({{"name", names_[static_cast<std::size_t>(t)]},
-                        {"precision", orNull(precision(t))},
-                        {"recall", orNull(recall(t))},
-                        {"iou", orNull(iou(t))},
+                        {"precision", detail::finiteOrNull(precision(t))},
+                        {"recall", detail::finiteOrNull(recall(t))},
+                        {"iou", detail::finiteOrNull(iou(t))},
                         {"support", truthCount(t)}});
   }
   return {{"confusion", rows},
           {"classes", names_},
           {"per_class", perClass},
-          {"overall_accuracy", orNull(overallAccuracy())},
-          {"balanced_accuracy", orNull(balancedAccuracy())},
+          {"overall_accuracy", detail::finiteOrNull(overallAccuracy())},
+          {"balanced_accuracy", detail::finiteOrNull(balancedAccuracy())},
           {"ignored", ignored_}};
 }
 

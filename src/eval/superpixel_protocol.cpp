@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "sylva/core/error.hpp"
+#include "metrics_detail.hpp"
 
 namespace sylva::eval {
 namespace {
@@ -15,12 +16,6 @@ using nlohmann::json;
 
 // The five groups of Table 6.1, in its column order.
 constexpr const char* kTableGroups[] = {"good", "under-exposure", "over-exposure", "shining", "shadow"};
-
-double ratio(std::uint64_t a, std::uint64_t b) {
-  return b ? static_cast<double>(a) / static_cast<double>(b) : std::numeric_limits<double>::quiet_NaN();
-}
-
-json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
 void checkMask(const cv::Mat& m, const cv::Mat& labels, const char* what) {
   if (m.type() != CV_8UC1) throw Error(what, "expected an 8-bit single-channel mask");
@@ -36,7 +31,7 @@ struct Rates {
 };
 Rates rates(const BinaryConfusion& c) {
   const std::uint64_t p = c.tp + c.fn, n = c.fp + c.tn;
-  return {p, n, ratio(c.tp, p), ratio(c.fn, p), ratio(c.fp, n), ratio(c.tn, n)};
+  return {p, n, detail::ratioOrNaN(c.tp, p), detail::ratioOrNaN(c.fn, p), detail::ratioOrNaN(c.fp, n), detail::ratioOrNaN(c.tn, n)};
 }
 
 BinaryConfusion pooledFor(const VegetationReport& r, const std::string& group) {
@@ -181,8 +176,8 @@ json lightingTableJson(const std::vector<MethodReport>& methods) {
     json cells = json::object();
     for (const std::string& g : groups) {
       const Rates r = rates(pooledFor(m.report, g));
-      cells[g] = {{"positives", r.positives}, {"negatives", r.negatives}, {"tpr", number(r.tpr)},
-                  {"fnr", number(r.fnr)},     {"fpr", number(r.fpr)},      {"tnr", number(r.tnr)}};
+      cells[g] = {{"positives", r.positives}, {"negatives", r.negatives}, {"tpr", detail::finiteOrNull(r.tpr)},
+                  {"fnr", detail::finiteOrNull(r.fnr)},     {"fpr", detail::finiteOrNull(r.fpr)},      {"tnr", detail::finiteOrNull(r.tnr)}};
     }
     ms.push_back({{"name", m.name}, {"cells", std::move(cells)}});
   }

@@ -1,4 +1,5 @@
 #include "sylva/eval/vegetation_report.hpp"
+#include "metrics_detail.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -25,11 +26,10 @@ constexpr MetricDef kMetrics[] = {
     {"tnr", "TNR", &BinaryConfusion::tnr, &MeanMetrics::tnr},
 };
 
-nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 nlohmann::json meanJson(const MeanMetrics& m) {
   nlohmann::json j = nlohmann::json::object();
-  for (const MetricDef& d : kMetrics) j[d.key] = number(m.*d.mean);
+  for (const MetricDef& d : kMetrics) j[d.key] = detail::finiteOrNull(m.*d.mean);
   return j;
 }
 

@@ -877,7 +877,8 @@ void regionMeans(const std::vector<double>& sums, const std::vector<std::int64_t
   }
 }
 
-constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+// Written where a pixel has no superpixel (label < 0): no texture value is defined there.
+constexpr float kNoTexture = std::numeric_limits<float>::quiet_NaN();
 
 }  // namespace
 
@@ -935,7 +936,7 @@ void UnstructuredTextureEstimator::regionPart(UnstructuredTexture& out,
       float* td = out.turbulence.ptr<float>(y);
       for (int x = 0; x < w; ++x) {
         if (l[x] < 0) {
-          td[x] = kNaN;
+          td[x] = kNoTexture;
           continue;
         }
         const int xi = out.regionOrientation[static_cast<std::size_t>(l[x])];
@@ -965,7 +966,7 @@ void UnstructuredTextureEstimator::regionPart(UnstructuredTexture& out,
       const int* l = regions.labels.ptr<int>(y);
       float* c = out.confidenceMap.ptr<float>(y);
       for (int x = 0; x < w; ++x)
-        c[x] = l[x] < 0 ? kNaN : out.confidence[static_cast<std::size_t>(l[x])];
+        c[x] = l[x] < 0 ? kNoTexture : out.confidence[static_cast<std::size_t>(l[x])];
     }
   });
 }
@@ -1025,7 +1026,7 @@ UnstructuredPercentage UnstructuredPercentageEstimator::compute(const cv::Mat& g
     const float* in = out.gabor.intensity.ptr<float>(y);
     float* t = out.uTexf.ptr<float>(y);
     for (int x = 0; x < w; ++x)
-      t[x] = l[x] < 0 ? kNaN : in[x] * out.percentage[static_cast<std::size_t>(l[x])];
+      t[x] = l[x] < 0 ? kNoTexture : in[x] * out.percentage[static_cast<std::size_t>(l[x])];
   }
   return out;
 }

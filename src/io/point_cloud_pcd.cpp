@@ -35,7 +35,7 @@ struct Field {
 
 enum class Data { Ascii, Binary, Compressed };
 
-struct Header {
+struct PcdHeader {
   std::vector<Field> fields;
   std::uint64_t width = 0, height = 1, points = 0;
   bool havePoints = false;
@@ -73,8 +73,8 @@ std::vector<std::string_view> tokens(std::string_view rest) {
   return out;
 }
 
-Header parseHeader(const std::string& path, std::string_view text) {
-  Header h;
+PcdHeader parsePcdHeader(const std::string& path, std::string_view text) {
+  PcdHeader h;
   std::size_t pos = 0;
   std::size_t lineNo = 0;
   bool haveData = false, haveFields = false, haveWidth = false;
@@ -200,7 +200,7 @@ bool lzfDecompress(const unsigned char* in, std::size_t inSize, unsigned char* o
 }
 
 // Organised clouds (HEIGHT > 1) get their grid and validity (finite x, y, z).
-PointCloud finish(detail::CloudBuilder& b, const Header& h) {
+PointCloud finish(detail::CloudBuilder& b, const PcdHeader& h) {
   PointCloud& c = b.cloud();
   if (h.height > 1) {
     c.grid = {static_cast<int>(h.height), static_cast<int>(h.width)};
@@ -216,7 +216,7 @@ PointCloud finish(detail::CloudBuilder& b, const Header& h) {
 PointCloud readPcd(const std::filesystem::path& path) {
   const std::string bytes = detail::readFileBytes(path);
   const std::string p = path.string();
-  const Header h = parseHeader(p, bytes);
+  const PcdHeader h = parsePcdHeader(p, bytes);
   const std::string_view data = std::string_view(bytes).substr(h.dataStart);
   const std::uint64_t n = h.points;
   if (h.data == Data::Ascii) {

@@ -60,7 +60,7 @@ bool scalarFromName(std::string_view n, Scalar& s) {
   return false;
 }
 
-struct Header {
+struct PlyHeader {
   Format format = Format::Ascii;
   std::vector<Element> elements;
   std::size_t dataStart = 0;
@@ -68,8 +68,8 @@ struct Header {
   bool hasIntensity = false, hasLabel = false;
 };
 
-Header parseHeader(const std::string& path, std::string_view text) {
-  Header h;
+PlyHeader parsePlyHeader(const std::string& path, std::string_view text) {
+  PlyHeader h;
   std::size_t pos = 0;
   if (detail::nextLine(text, pos) != "ply") throw Error(path, "not a PLY file (no 'ply' magic)");
   bool haveFormat = false, ended = false;
@@ -148,7 +148,7 @@ std::uint64_t minRecordBytes(const Element& e) {
   return b;
 }
 
-PointCloud readBinary(const std::string& path, std::string_view text, const Header& h) {
+PointCloud readBinary(const std::string& path, std::string_view text, const PlyHeader& h) {
   const bool be = h.format == Format::BinaryBe;
   std::size_t pos = h.dataStart;
   PointCloud result;
@@ -200,7 +200,7 @@ PointCloud readBinary(const std::string& path, std::string_view text, const Head
   return result;
 }
 
-PointCloud readAscii(const std::string& path, std::string_view text, const Header& h) {
+PointCloud readAscii(const std::string& path, std::string_view text, const PlyHeader& h) {
   std::string_view rest = text.substr(h.dataStart);
   PointCloud result;
   for (std::size_t ei = 0; ei < h.elements.size(); ++ei) {
@@ -253,7 +253,7 @@ void appendFloat(std::string& out, float v) {
 PointCloud readPly(const std::filesystem::path& path) {
   const std::string bytes = detail::readFileBytes(path);
   const std::string p = path.string();
-  const Header h = parseHeader(p, bytes);
+  const PlyHeader h = parsePlyHeader(p, bytes);
   return h.format == Format::Ascii ? readAscii(p, bytes, h) : readBinary(p, bytes, h);
 }
 

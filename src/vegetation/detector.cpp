@@ -12,6 +12,7 @@
 
 #include "sylva/core/error.hpp"
 #include "sylva/spectral/threshold.hpp"
+#include "../core/text_detail.hpp"
 
 namespace sylva::vegetation {
 namespace {
@@ -39,13 +40,6 @@ std::string numberText(double v) {
 
 double elapsedMs(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
 }
 
 [[noreturn]] void badSpec(std::string_view spec, const std::string& problem) {
@@ -292,7 +286,7 @@ std::string detectorSpecSummary() {
 }
 
 std::unique_ptr<Detector> makeDetector(std::string_view spec, const DetectorConfig& config) {
-  const std::string s = lower(spec);
+  const std::string s = detail::toLowerAscii(spec);
   if (s.empty()) badSpec(spec, "empty method spec");
   if (s.rfind("index:", 0) == 0) return makeIndexSpec(spec, s.substr(6), config);
   if (s == "seed" || s.rfind("seed@", 0) == 0) return makeSeedSpec(spec, s.substr(4), config);

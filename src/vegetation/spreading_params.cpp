@@ -13,6 +13,7 @@
 
 #include "sylva/core/error.hpp"
 #include "sylva/vegetation/spreading_detector.hpp"
+#include "../core/text_detail.hpp"
 
 namespace sylva::vegetation {
 namespace {
@@ -96,12 +97,6 @@ std::vector<std::pair<std::string, Field>> fields(SpreadingParams& p) {
   };
 }
 
-std::string lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
-}
-
 std::string subjectOf(const std::string& key) { return "spreading." + key; }
 
 double parseDouble(const std::string& key, std::string_view text) {
@@ -127,7 +122,7 @@ int parseInt(const std::string& key, std::string_view text) {
 }
 
 bool parseBool(const std::string& key, std::string_view text) {
-  const std::string s = lower(text);
+  const std::string s = detail::toLowerAscii(text);
   if (s == "true" || s == "1" || s == "yes" || s == "on") return true;
   if (s == "false" || s == "0" || s == "no" || s == "off") return false;
   throw Error(subjectOf(key), "expected true or false, got '" + std::string(text) + "'");
@@ -135,7 +130,7 @@ bool parseBool(const std::string& key, std::string_view text) {
 
 template <class E>
 void parseEnum(const std::string& key, const EnumField<E>& f, std::string_view text) {
-  const std::string s = lower(text);
+  const std::string s = detail::toLowerAscii(text);
   std::string known;
   for (const auto& [name, v] : f.names) {
     if (name == s) {
