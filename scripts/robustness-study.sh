@@ -8,6 +8,9 @@
 # Usage: scripts/robustness-study.sh [OUT]       (default OUT = robustness-out)
 # Environment: SYLVA (binary, default build/bin/sylva), COUNT (100), SIZE (320x240), SEED (1),
 #              METHODS (index:ndvi,index:mndvi,index:vinorm,spreading,spreading@useMndvi=false),
+#              LEARNED (data/params/spreading_synthetic; "" = none): the learned parameter files,
+#              LEARNED.json for sun and LEARNED_led.json for led, appended to METHODS as
+#              spreading@params=FILE (trained on seeds 1001-1100, disjoint from SEED..SEED+COUNT-1),
 #              PROTOCOLS ("superpixel pixel").
 # Writes OUT/{sun,led}/scenes/ (the datasets), OUT/{sun,led}/<protocol>.json (eval reports) and
 # OUT/{sun,led}/<protocol>.txt (the printed tables). The scenes take ~250 KB each on disk.
@@ -19,11 +22,15 @@ COUNT=${COUNT:-100}
 SIZE=${SIZE:-320x240}
 SEED=${SEED:-1}
 METHODS=${METHODS:-index:ndvi,index:mndvi,index:vinorm,spreading,spreading@useMndvi=false}
+LEARNED=${LEARNED-data/params/spreading_synthetic}
 PROTOCOLS=${PROTOCOLS:-superpixel pixel}
 
 for light in sun led; do
   flag=()
-  [[ $light == led ]] && flag=(--active-nir)
+  suffix=""
+  [[ $light == led ]] && flag=(--active-nir) && suffix=_led
+  methods=$METHODS
+  [[ -n $LEARNED ]] && methods="$methods,spreading@params=$LEARNED$suffix.json"
   dir="$OUT/$light"
   if [[ ! -f "$dir/scenes/manifest.csv" ]]; then
     "$SYLVA" synth --out "$dir/scenes" --lighting all --count "$COUNT" --size "$SIZE" --seed "$SEED" \
@@ -31,7 +38,7 @@ for light in sun led; do
   fi
   for protocol in $PROTOCOLS; do
     echo "== $light ($([[ $light == led ]] && echo 'active NIR on' || echo 'sun + sky only')), protocol $protocol"
-    "$SYLVA" eval vegetation --dataset "synthetic:$dir/scenes" --methods "$METHODS" --protocol "$protocol" \
+    "$SYLVA" eval vegetation --dataset "synthetic:$dir/scenes" --methods "$methods" --protocol "$protocol" \
       --out "$dir/$protocol.json" --quiet | tee "$dir/$protocol.txt"
   done
 done

@@ -1,14 +1,24 @@
 // sylva train spreading — learn w1, w2 of eq. 6.17 from a dataset with truth (§6.4's constraint
-// D_ij <= D_ip for joined vegetation pixels) and write a spreading parameter file.
+// D_ij <= D_ip for joined vegetation pixels), then the thresholds τ_up, τ_low, η_up, η_low (or
+// useMndvi = false) by a grid search over the training items, and write a spreading parameter file.
 //
 //   sylva train spreading --dataset D [--layout L] [--params BASE.json] [--set key=value ...]
-//                         [--split all|even|odd] [--step 0.01] --out PARAMS.json
+//                         [--split all|even|odd] [--step 0.01] [--learn weights,thresholds]
+//                         [--criterion iou|balanced] [--tau-up LIST] [--tau-low LIST]
+//                         [--eta-up LIST] [--eta-low LIST] [--no-mndvi] --out PARAMS.json
 //
-// Output (JSON, written atomically): {"spreading": {every SpreadingParams field, w1/w2 learned},
-// "training": {"dataset", "split", "items", "w1", "w2", "score", "positives", "negatives",
-// "curve": [[w1, score], ...]}}. The file loads back with --params (and loadSpreadingParams()).
+// Output (JSON, written atomically): {"spreading": {every SpreadingParams field, learned ones
+// replaced}, "training": {"dataset", "split", "items", "learn", "w1", "w2", "score", "positives",
+// "negatives", "curve": [[w1, score], ...], "thresholds": {"criterion", "best": {...}, "grid":
+// {...}, "candidates": [[tauUp, tauLow, etaUp|null, etaLow|null, useMndvi, meanIou, tpRate, tnRate],
+// ...]}, "lighting": {"by_group": {group: {"good": n, "harsh": n}}}}}. The file loads back with
+// --params (and loadSpreadingParams()).
+#include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
+#include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -32,8 +42,32 @@ struct TrainSpreadingOptions {
   std::vector<std::string> sets;
   std::string split = "all";
   double step = 0.01;
+  std::string learn = "weights,thresholds";
+  std::string criterion = "iou";
+  std::string tauUp, tauLow, etaUp, etaLow;  // comma-separated grids; empty = the defaults
+  bool noMndvi = false;
   std::string out;
 };
+
+// "0.3,0.35" -> {0.3, 0.35}; empty text keeps `fallback`.
+std::vector<double> gridList(const std::string& text, const std::string& option, std::vector<double> fallback) {
+  if (text.empty()) return fallback;
+  std::vector<double> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t used = 0;
+      const double v = std::stod(item, &used);
+      if (used != item.size() || !std::isfinite(v)) throw std::invalid_argument(item);
+      out.push_back(v);
+    } catch (const std::exception&) {
+      throw Error(option, "expected comma-separated numbers, got '" + item + "'");
+    }
+  }
+  if (out.empty()) throw Error(option, "needs at least one value");
+  return out;
+}
 
 void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
   vegetation::SpreadingParams p;
@@ -52,31 +86,102 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
   if (!ctx.quiet)
     std::fprintf(stderr, "train spreading: %zu item(s) of %s (split %s)\n", items.size(), ds.spec.c_str(),
                  o.split.c_str());
-  vegetation::WeightLearningOptions wl;
-  wl.step = o.step;
-  const vegetation::WeightLearningResult r = vegetation::learnSpreadingWeights(items, p, wl);
-  p.w1 = r.w1;
-  p.w2 = r.w2;
-  p.validate();
+  bool learnWeights = false, learnThresholds = false;
+  {
+    std::stringstream ss(o.learn);
+    std::string part;
+    while (std::getline(ss, part, ',')) {
+      if (part == "weights")
+        learnWeights = true;
+      else if (part == "thresholds")
+        learnThresholds = true;
+      else
+        throw Error("--learn", "expected weights and/or thresholds, got '" + part + "'");
+    }
+    if (!learnWeights && !learnThresholds) throw Error("--learn", "nothing to learn");
+  }
+  if (o.criterion != "iou" && o.criterion != "balanced")
+    throw Error("--criterion", "must be iou or balanced, got '" + o.criterion + "'");
   nlohmann::json ids = nlohmann::json::array();
   for (const io::DatasetItem& it : items) ids.push_back(it.id);
-  nlohmann::json curve = nlohmann::json::array();
-  for (const auto& [w, s] : r.curve) curve.push_back({w, s});
-  const nlohmann::json out = {{"spreading", vegetation::toJson(p)},
-                              {"training",
-                               {{"dataset", ds.spec},
-                                {"split", o.split},
-                                {"items", ids},
-                                {"w1", r.w1},
-                                {"w2", r.w2},
-                                {"score", r.score},
-                                {"positives", r.positives},
-                                {"negatives", r.negatives},
-                                {"curve", curve}}}};
+  nlohmann::json training = {{"dataset", ds.spec}, {"split", o.split}, {"items", ids}, {"learn", o.learn}};
+  if (learnWeights) {
+    vegetation::WeightLearningOptions wl;
+    wl.step = o.step;
+    const vegetation::WeightLearningResult r = vegetation::learnSpreadingWeights(items, p, wl);
+    p.w1 = r.w1;
+    p.w2 = r.w2;
+    p.validate();
+    nlohmann::json curve = nlohmann::json::array();
+    for (const auto& [w, s] : r.curve) curve.push_back({w, s});
+    training.update({{"w1", r.w1},
+                     {"w2", r.w2},
+                     {"score", r.score},
+                     {"positives", r.positives},
+                     {"negatives", r.negatives},
+                     {"curve", curve}});
+    if (!ctx.quiet)
+      std::fprintf(stderr, "train spreading: w1 %.3f w2 %.3f (balanced constraint score %.4f over %zu + %zu triples)\n",
+                   r.w1, r.w2, r.score, r.positives, r.negatives);
+  }
+  if (learnThresholds) {
+    vegetation::ThresholdLearningOptions tl;
+    tl.tauUp = gridList(o.tauUp, "--tau-up", tl.tauUp);
+    tl.tauLow = gridList(o.tauLow, "--tau-low", tl.tauLow);
+    tl.etaUp = gridList(o.etaUp, "--eta-up", tl.etaUp);
+    tl.etaLow = gridList(o.etaLow, "--eta-low", tl.etaLow);
+    tl.tryMndvi = !o.noMndvi;
+    tl.criterion = o.criterion == "iou" ? vegetation::ThresholdCriterion::MeanIou
+                                        : vegetation::ThresholdCriterion::BalancedRate;
+    const vegetation::ThresholdLearningResult r = vegetation::learnSpreadingThresholds(items, p, tl);
+    const vegetation::ThresholdCandidate& b = r.best;
+    p.tauUp = b.tauUp;
+    p.tauLow = b.tauLow;
+    p.useMndvi = b.useMndvi;
+    if (b.useMndvi) {
+      p.etaUp = b.etaUp;
+      p.etaLow = b.etaLow;
+    }
+    p.validate();
+    auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    nlohmann::json cands = nlohmann::json::array();
+    for (const vegetation::ThresholdCandidate& c : r.candidates)
+      cands.push_back({c.tauUp, c.tauLow, num(c.etaUp), num(c.etaLow), c.useMndvi, c.meanIou, c.tpRate, c.tnRate});
+    training["thresholds"] = {
+        {"criterion", o.criterion},
+        {"best",
+         {{"tauUp", b.tauUp}, {"tauLow", b.tauLow}, {"etaUp", num(b.etaUp)}, {"etaLow", num(b.etaLow)},
+          {"useMndvi", b.useMndvi}, {"meanIou", b.meanIou}, {"tpRate", b.tpRate}, {"tnRate", b.tnRate},
+          {"score", b.score}}},
+        {"grid", {{"tauUp", tl.tauUp}, {"tauLow", tl.tauLow}, {"etaUp", tl.etaUp}, {"etaLow", tl.etaLow},
+                  {"tryMndvi", tl.tryMndvi}}},
+        {"columns", {"tauUp", "tauLow", "etaUp", "etaLow", "useMndvi", "meanIou", "tpRate", "tnRate"}},
+        {"candidates", cands}};
+    // The lighting check of every training item against its group (synthetic: the manifest's
+    // lighting group), so a file records how its c was chosen.
+    std::map<std::string, std::pair<int, int>> byGroup;
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      auto& g = byGroup[items[i].group.empty() ? "-" : items[i].group];
+      (r.lighting[i] == vegetation::Lighting::Good ? g.first : g.second)++;
+    }
+    nlohmann::json lighting = nlohmann::json::object();
+    for (const auto& [group, n] : byGroup) lighting[group] = {{"good", n.first}, {"harsh", n.second}};
+    training["lighting"] = {{"by_group", lighting}};
+    if (!ctx.quiet) {
+      std::fprintf(stderr,
+                   "train spreading: tauUp %.3f tauLow %.3f %s (mean IoU %.4f, TP %.3f TN %.3f; %zu candidates)\n",
+                   b.tauUp, b.tauLow,
+                   b.useMndvi ? ("etaUp " + std::to_string(b.etaUp) + " etaLow " + std::to_string(b.etaLow)).c_str()
+                              : "useMndvi false",
+                   b.meanIou, b.tpRate, b.tnRate, r.candidates.size());
+      for (const auto& [group, n] : byGroup)
+        std::fprintf(stderr, "train spreading: lighting check, group %s: %d good, %d harsh\n", group.c_str(),
+                     n.first, n.second);
+    }
+  }
+  const nlohmann::json out = {{"spreading", vegetation::toJson(p)}, {"training", training}};
   io::writeJsonAtomic(o.out, out);
-  if (!ctx.quiet)
-    std::fprintf(stderr, "train spreading: w1 %.3f w2 %.3f (balanced constraint score %.4f over %zu + %zu triples) -> %s\n",
-                 r.w1, r.w2, r.score, r.positives, r.negatives, o.out.c_str());
+  if (!ctx.quiet) std::fprintf(stderr, "train spreading: -> %s\n", o.out.c_str());
 }
 
 }  // namespace
@@ -84,7 +189,9 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
 void registerTrainSpreadingCommand(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<TrainSpreadingOptions>();
   CLI::App* cmd = trainGroup(app)->add_subcommand(
-      "spreading", "Learn w1, w2 of the spreading detector (eq. 6.17) from the constraint D_ij <= D_ip");
+      "spreading",
+      "Learn the spreading detector's w1, w2 (eq. 6.17, from the constraint D_ij <= D_ip) and its "
+      "thresholds tau/eta (grid search, mean IoU on the training items)");
   cmd->add_option("--dataset", o->dataset, "Dataset with truth: cwfid:DIR, csv:FILE or synthetic:DIR")->required();
   cmd->add_option("--layout", o->layout, "Override every item's band layout (" + knownLayouts() + ")");
   cmd->add_option("--params", o->params, "Start from this spreading parameter file (JSON)");
@@ -92,11 +199,24 @@ void registerTrainSpreadingCommand(CLI::App& app, Context& ctx) {
   cmd->add_option("--split", o->split, "Items used: all, or every other item (even = 1st, 3rd, ...; odd)")
       ->capture_default_str();
   cmd->add_option("--step", o->step, "Grid step of w1 in [0, 1]")->capture_default_str();
+  cmd->add_option("--learn", o->learn, "What to learn: weights, thresholds or both (comma-separated)")
+      ->capture_default_str();
+  cmd->add_option("--criterion", o->criterion,
+                  "Threshold criterion: iou (mean pixel IoU per item) or balanced ((TP rate + TN rate)/2, pooled)")
+      ->capture_default_str();
+  cmd->add_option("--tau-up", o->tauUp, "Grid of tau_up (comma-separated; default 0.3,0.35,0.4,0.429,0.5,0.6)");
+  cmd->add_option("--tau-low", o->tauLow,
+                  "Grid of tau_low (default 0,0.05,0.1,0.15,0.2,0.231,0.25,0.3,0.35; only values < tau_up pair)");
+  cmd->add_option("--eta-up", o->etaUp, "Grid of eta_up (default 0.92,0.94,0.95,0.961)");
+  cmd->add_option("--eta-low", o->etaLow, "Grid of eta_low (default 0.85,0.9,0.92,0.956)");
+  cmd->add_flag("--no-mndvi", o->noMndvi, "Only NDVI candidates (useMndvi = false)");
   cmd->add_option("--out", o->out, "Parameter file to write (JSON)")->required();
   cmd->footer(
-      "Example (the shipped CWFID parameters, see docs/methods.md):\n"
-      "  sylva train spreading --dataset cwfid:../shared/data/cwfid --split even \\\n"
-      "      --set spreading.useMndvi=false --out cwfid-spreading.json");
+      "Examples (the shipped parameter files, see docs/methods.md):\n"
+      "  sylva train spreading --dataset cwfid:../shared/data/cwfid --split even --learn weights \\\n"
+      "      --set spreading.etaUp=0.92 --set spreading.etaLow=0.90 --set spreading.tauLow=0.25 --out cwfid.json\n"
+      "  sylva synth --out train --lighting all --count 20 --size 320x240 --seed 1001\n"
+      "  sylva train spreading --dataset synthetic:train --out synthetic.json");
   cmd->callback([o, &ctx] { runTrainSpreading(*o, ctx); });
 }
 

@@ -148,6 +148,7 @@ class SpreadingMethod final : public Detector {
     SpreadingResult r = detector_.detect(image);
     VegetationDetection out;
     out.mask = std::move(r.mask);
+    out.score = std::move(r.score);
     out.debug = {{"seed", std::move(r.seedMask), 0.0, 0.0},
                  {"vision", std::move(r.visionMask), 0.0, 0.0},
                  {"spectral", std::move(r.spectralMask), 0.0, 0.0},
@@ -177,16 +178,30 @@ class SpreadingMethod final : public Detector {
   std::string name_;
 };
 
-// "spreading" or "spreading@KEY=VALUE/KEY=VALUE..." (keys as SpreadingParams::applyOverride takes
-// them, case-sensitive, applied over config.spreading).
+// "spreading", "spreading@KEY=VALUE/KEY=VALUE..." (keys as SpreadingParams::applyOverride takes
+// them, case-sensitive, applied over config.spreading) and "spreading@[KEY=VALUE/...]params=FILE":
+// FILE is the rest of the spec (it may hold '/'), loaded over config.spreading first; the keys
+// before it are applied on top of the file.
 std::unique_ptr<Detector> makeSpreadingSpec(std::string_view spec, const DetectorConfig& config) {
   SpreadingParams p = config.spreading;
   std::string name = "spreading";
   if (spec.size() > 9) {
-    const std::string rest(spec.substr(10));  // after "spreading@"
-    if (rest.empty()) badSpec(spec, "expected spreading@KEY=VALUE[/KEY=VALUE...]");
+    std::string rest(spec.substr(10));  // after "spreading@"
+    if (rest.empty()) badSpec(spec, "expected spreading@KEY=VALUE[/KEY=VALUE...] or spreading@params=FILE");
+    std::string file;
+    const std::size_t fileKey = rest.rfind("params=", 0) == 0 ? 0 : rest.find("/params=");
+    if (fileKey != std::string::npos) {
+      file = rest.substr(fileKey == 0 ? 7 : fileKey + 8);
+      rest.resize(fileKey);
+      if (file.empty()) badSpec(spec, "expected a parameter file after 'params='");
+      try {
+        p = loadSpreadingParams(file, p);
+      } catch (const Error& e) {
+        throw Error(std::string(spec), e.what());
+      }
+    }
     std::string joined;
-    for (std::size_t pos = 0; pos <= rest.size();) {
+    for (std::size_t pos = 0; !rest.empty() && pos <= rest.size();) {
       const std::size_t slash = std::min(rest.find('/', pos), rest.size());
       const std::string kv = rest.substr(pos, slash - pos);
       const auto eq = kv.find('=');
@@ -201,6 +216,7 @@ std::unique_ptr<Detector> makeSpreadingSpec(std::string_view spec, const Detecto
       joined += (joined.empty() ? "" : "/") + key + "=" + kv.substr(eq + 1);
       pos = slash + 1;
     }
+    if (!file.empty()) joined += (joined.empty() ? "" : "/") + std::string("params=") + file;
     name += "@" + joined;
   }
   try {
@@ -288,7 +304,7 @@ IndexThreshold defaultIndexThreshold(spectral::IndexKind kind) {
 
 std::string detectorSpecSummary() {
   return "index:NAME, index:NAME@T, index:NAME@otsu (NAME: " + indexList() +
-         "), index:vinorm@M/N, seed, seed@TAU/ETA, spreading, spreading@KEY=VALUE[/KEY=VALUE...]";
+         "), index:vinorm@M/N, seed, seed@TAU/ETA, spreading, spreading@KEY=VALUE[/KEY=VALUE...], spreading@params=FILE";
 }
 
 std::unique_ptr<Detector> makeDetector(std::string_view spec, const DetectorConfig& config) {

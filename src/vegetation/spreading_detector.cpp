@@ -410,6 +410,8 @@ SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTi
   }
   r.seedMask.create(labels.size(), CV_8U);
   std::vector<unsigned char> inVegPix(npix, 0);
+  // Round at which each pixel joined sVeg (0 = seed); rounds + 1 = never. Gives the score map.
+  std::vector<std::uint16_t> joined(npix, static_cast<std::uint16_t>(rounds + 1));
   std::size_t vegCount = 0;
   for (int y = 0; y < rows; ++y) {
     unsigned char* o = r.seedMask.ptr<unsigned char>(y);
@@ -419,6 +421,7 @@ SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTi
       o[x] = e[x] == 0 ? 255 : 0;
       v[x] = e[x] == 0;
       vegCount += e[x] == 0;
+      if (e[x] == 0) joined[static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(x)] = 0;
     }
   }
   t.seeds += msSince(t0);
@@ -496,6 +499,7 @@ SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTi
     const std::size_t candidates = vbsOut + (srbsCount - vegCount) - vbsSrbsOut;
     for (std::size_t pix : addedPix) {
       inVegPix[pix] = 1;
+      joined[pix] = static_cast<std::uint16_t>(it);
       ++nodeVeg[static_cast<std::size_t>(nodeOf(pix))];
     }
     vegCount += addedPix.size();
@@ -518,7 +522,11 @@ SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTi
   r.mask.create(labels.size(), CV_8U);
   r.visionMask.create(labels.size(), CV_8U);
   r.spectralMask.create(labels.size(), CV_8U);
+  r.score.create(labels.size(), CV_32F);
+  std::vector<float> roundScore(static_cast<std::size_t>(rounds) + 2, 0.0f);
+  for (int k = 0; k <= rounds; ++k) roundScore[static_cast<std::size_t>(k)] = std::ldexp(1.0f, -k);
   for (int y = 0; y < rows; ++y) {
+    float* sc = r.score.ptr<float>(y);
     const int* l = labels.ptr<int>(y);
     unsigned char* m = r.mask.ptr<unsigned char>(y);
     unsigned char* v = r.visionMask.ptr<unsigned char>(y);
@@ -527,6 +535,7 @@ SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTi
     for (int x = 0; x < cols; ++x) {
       const std::size_t pix = row + static_cast<std::size_t>(x);
       m[x] = inVegPix[pix] ? 255 : 0;
+      sc[x] = roundScore[joined[pix]];
       const std::size_t n = pixelUnit ? pix : static_cast<std::size_t>(l[x]);
       v[x] = (l[x] >= 0 && vbs[n]) ? 255 : 0;
       s[x] = enter[pix] <= r.iterations ? 255 : 0;

@@ -1,6 +1,13 @@
-// Learning w1, w2 of eq. 6.17 from the parent-rule constraint of §6.4 (see spreading_detector.hpp).
+// Learning w1, w2 of eq. 6.17 from the parent-rule constraint of §6.4, and the thresholds of steps
+// 1 and 5 by a grid search on a training set (see spreading_detector.hpp).
 #include <cmath>
+#include <cstdint>
+#include <exception>
+#include <limits>
+#include <string>
 #include <vector>
+
+#include <opencv2/core.hpp>
 
 #include "sylva/core/error.hpp"
 #include "sylva/vegetation/spreading_detector.hpp"
@@ -104,6 +111,166 @@ WeightLearningResult learnSpreadingWeights(const std::vector<io::DatasetItem>& i
     }
   }
   return r;
+}
+
+namespace {
+
+// Pixel counts of one candidate on one item.
+struct Counts {
+  std::int64_t tp = 0, fp = 0, fn = 0, tn = 0;
+};
+
+std::vector<ThresholdCandidate> thresholdCandidates(const ThresholdLearningOptions& o) {
+  if (o.tauUp.empty()) throw Error("tauUp", "the threshold grid has no tau_up values");
+  if (o.tauLow.empty()) throw Error("tauLow", "the threshold grid has no tau_low values");
+  if (o.tryMndvi && (o.etaUp.empty() || o.etaLow.empty()))
+    throw Error("etaUp", "the threshold grid has no eta values (or set tryMndvi = false)");
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<ThresholdCandidate> out;
+  for (double tu : o.tauUp)
+    for (double tl : o.tauLow)
+      if (tl < tu) out.push_back({tu, tl, nan, nan, false, 0, 0, 0, 0});
+  if (out.empty()) throw Error("tauLow", "no grid pair with tau_low < tau_up");
+  if (o.tryMndvi) {
+    std::vector<ThresholdCandidate> withMndvi;
+    for (double tu : o.tauUp)
+      for (double tl : o.tauLow)
+        for (double eu : o.etaUp)
+          for (double el : o.etaLow)
+            if (tl < tu && el < eu) withMndvi.push_back({tu, tl, eu, el, true, 0, 0, 0, 0});
+    if (withMndvi.empty()) throw Error("etaLow", "no grid pair with eta_low < eta_up");
+    out.insert(out.end(), withMndvi.begin(), withMndvi.end());
+  }
+  return out;
+}
+
+// Steps 3–7 of every candidate on one prepared item, scored against its truth.
+std::vector<Counts> evaluateCandidates(const SpreadingInputs& prepared, const cv::Mat& truth,
+                                       const SpreadingParams& params,
+                                       const std::vector<ThresholdCandidate>& cands, const std::string& id) {
+  if (prepared.rgbOnly) throw Error(id, "threshold learning needs red + nir (NDVI / MNDVI seeds)");
+  if (truth.size() != prepared.superpixels.labels.size() || truth.type() != CV_8UC1)
+    throw Error(id, "truth mask differs in size or type from the image");
+  std::vector<Counts> out(cands.size());
+  SpreadingInputs in = prepared;
+  const cv::Mat mndvi = prepared.seedIndex2;
+  for (std::size_t c = 0; c < cands.size(); ++c) {
+    const ThresholdCandidate& k = cands[c];
+    SpreadingParams p = params;
+    p.tauUp = k.tauUp;
+    p.tauLow = k.tauLow;
+    p.useMndvi = k.useMndvi;
+    if (k.useMndvi) {
+      if (mndvi.empty()) throw Error(id, "prepared inputs lack the MNDVI map the MNDVI candidates need");
+      p.etaUp = k.etaUp;
+      p.etaLow = k.etaLow;
+    }
+    in.tUp = p.tauUp;
+    in.tLow = p.tauLow;
+    in.eUp = p.etaUp;
+    in.eLow = p.etaLow;
+    in.seedIndex2 = k.useMndvi ? mndvi : cv::Mat();
+    const SpreadingResult r = SpreadingDetector(p).spread(in);
+    Counts& n = out[c];
+    for (int y = 0; y < truth.rows; ++y) {
+      const unsigned char* t = truth.ptr<unsigned char>(y);
+      const unsigned char* m = r.mask.ptr<unsigned char>(y);
+      for (int x = 0; x < truth.cols; ++x) {
+        const bool tv = t[x] != 0, pv = m[x] != 0;
+        n.tp += tv && pv;
+        n.fp += !tv && pv;
+        n.fn += tv && !pv;
+        n.tn += !tv && !pv;
+      }
+    }
+  }
+  return out;
+}
+
+ThresholdLearningResult pickBest(std::vector<ThresholdCandidate> cands, const std::vector<std::vector<Counts>>& perItem,
+                                 ThresholdCriterion criterion) {
+  ThresholdLearningResult res;
+  double best = -1.0;
+  for (std::size_t c = 0; c < cands.size(); ++c) {
+    Counts pooled;
+    double iouSum = 0.0;
+    std::size_t iouN = 0;
+    for (const std::vector<Counts>& item : perItem) {  // item order: thread-count independent
+      const Counts& n = item[c];
+      pooled.tp += n.tp, pooled.fp += n.fp, pooled.fn += n.fn, pooled.tn += n.tn;
+      const std::int64_t uni = n.tp + n.fp + n.fn;
+      if (uni > 0) {
+        iouSum += static_cast<double>(n.tp) / static_cast<double>(uni);
+        ++iouN;
+      }
+    }
+    ThresholdCandidate& k = cands[c];
+    k.meanIou = iouN ? iouSum / static_cast<double>(iouN) : 0.0;
+    const std::int64_t pos = pooled.tp + pooled.fn, neg = pooled.tn + pooled.fp;
+    k.tpRate = pos ? static_cast<double>(pooled.tp) / static_cast<double>(pos) : 0.0;
+    k.tnRate = neg ? static_cast<double>(pooled.tn) / static_cast<double>(neg) : 0.0;
+    k.score = criterion == ThresholdCriterion::MeanIou ? k.meanIou : 0.5 * (k.tpRate + k.tnRate);
+    if (k.score > best) {
+      best = k.score;
+      res.best = k;
+    }
+  }
+  res.candidates = std::move(cands);
+  return res;
+}
+
+}  // namespace
+
+ThresholdLearningResult learnSpreadingThresholds(const std::vector<SpreadingInputs>& inputs,
+                                                 const std::vector<cv::Mat>& truths,
+                                                 const SpreadingParams& params,
+                                                 const ThresholdLearningOptions& options) {
+  if (inputs.empty()) throw Error("dataset", "no items to learn the spreading thresholds from");
+  if (inputs.size() != truths.size()) throw Error("dataset", "needs one truth mask per prepared input");
+  params.validate();
+  std::vector<ThresholdCandidate> cands = thresholdCandidates(options);
+  std::vector<std::vector<Counts>> perItem(inputs.size());
+  for (std::size_t i = 0; i < inputs.size(); ++i)
+    perItem[i] = evaluateCandidates(inputs[i], truths[i], params, cands, "item " + std::to_string(i));
+  ThresholdLearningResult res = pickBest(std::move(cands), perItem, options.criterion);
+  for (const SpreadingInputs& in : inputs) res.lighting.push_back(in.lighting);
+  return res;
+}
+
+ThresholdLearningResult learnSpreadingThresholds(const std::vector<io::DatasetItem>& items,
+                                                 const SpreadingParams& params,
+                                                 const ThresholdLearningOptions& options) {
+  if (items.empty()) throw Error("dataset", "no items to learn the spreading thresholds from");
+  params.validate();
+  std::vector<ThresholdCandidate> cands = thresholdCandidates(options);
+  SpreadingParams prep = params;
+  prep.useMndvi = options.tryMndvi;  // prepare() computes MNDVI only when asked
+  const SpreadingDetector det(prep);
+  std::vector<std::vector<Counts>> perItem(items.size());
+  std::vector<Lighting> lighting(items.size(), Lighting::Good);
+  std::vector<std::exception_ptr> failure(items.size());
+  // Items stream through (load, prepare, every candidate, discard): memory stays at one item per
+  // thread; each item writes only its own slots.
+  cv::parallel_for_(cv::Range(0, static_cast<int>(items.size())), [&](const cv::Range& range) {
+    for (int i = range.start; i < range.end; ++i) {
+      const io::DatasetItem& item = items[static_cast<std::size_t>(i)];
+      try {
+        if (item.truth.empty()) throw Error(item.id, "has no truth mask; learning needs one");
+        const MultispectralImage img = io::loadItemImage(item);
+        cv::Mat truth = io::loadItemTruth(item, img.size());
+        const SpreadingInputs in = det.prepare(img);
+        lighting[static_cast<std::size_t>(i)] = in.lighting;
+        perItem[static_cast<std::size_t>(i)] = evaluateCandidates(in, truth, params, cands, item.id);
+      } catch (...) {
+        failure[static_cast<std::size_t>(i)] = std::current_exception();
+      }
+    }
+  });
+  for (const std::exception_ptr& e : failure)
+    if (e) std::rethrow_exception(e);
+  ThresholdLearningResult res = pickBest(std::move(cands), perItem, options.criterion);
+  res.lighting = std::move(lighting);
+  return res;
 }
 
 }  // namespace sylva::vegetation

@@ -192,7 +192,20 @@ TEST_F(CliMethods, DetectSpreadingWritesIntermediateProducts) {
   ASSERT_EQ(texture.type(), CV_32FC1);
   EXPECT_EQ(cv::imread(path("out/" + id + "_texture.png"), cv::IMREAD_UNCHANGED).type(), CV_8UC3);
   EXPECT_EQ(cv::imread(path("out/" + id + "_overlay.png"), cv::IMREAD_UNCHANGED).type(), CV_8UC3);
-  EXPECT_FALSE(fs::exists(path("out/" + id + "_score.tiff")));  // spreading has no score map
+  // The score: 2^-k for a pixel that joined in round k (seeds 1), 0 where it never joined; so
+  // the mask is {score > 0} and the seeds are {score == 1}.
+  const cv::Mat score = cv::imread(path("out/" + id + "_score.tiff"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(score.type(), CV_32FC1);
+  ASSERT_EQ(score.size(), mask.size());
+  EXPECT_EQ(cv::countNonZero((score > 0.0f) != mask), 0);
+  EXPECT_EQ(cv::countNonZero((score == 1.0f) != seed), 0);
+  for (int y = 0; y < score.rows; ++y)
+    for (int x = 0; x < score.cols; ++x) {
+      const float v = score.at<float>(y, x);
+      int e = 0;
+      ASSERT_TRUE(v == 0.0f || (std::frexp(v, &e) == 0.5f && v <= 1.0f)) << v;  // 0 or a power of two <= 1
+    }
+  EXPECT_EQ(cv::imread(path("out/" + id + "_score.png"), cv::IMREAD_UNCHANGED).type(), CV_8UC3);
 
   const nlohmann::json rep = readJson(path("out/report.json"));
   EXPECT_EQ(rep["method"], "spreading");
@@ -245,6 +258,30 @@ TEST_F(CliMethods, EvalMethodsWithSpreadingAndAParamsFile) {
   EXPECT_DOUBLE_EQ(ev["methods"][1]["parameters"]["spreading"]["spreadScale"].get<double>(), 2.0);
   EXPECT_EQ(ev["methods"][1]["count"].get<int>(), 5);
   EXPECT_EQ(ev["table"]["groups"].size(), 6u);  // five lighting groups + all
+
+  // spreading@params=FILE: a parameter file per column (the path holds '/'); keys before it apply
+  // on top of the file, the file on top of --params.
+  std::ofstream(path("q.json")) << "{\"spreading\": {\"spreadScale\": 1.5, \"tauLow\": 0.3}}";
+  const std::string spec = "spreading@useMndvi=false/params=" + path("q.json");
+  const CliResult q = run({"eval", "vegetation", "--dataset", "synthetic:" + path("scenes"), "--methods",
+                           "index:ndvi,spreading@params=" + path("q.json") + "," + spec, "--params", path("p.json"),
+                           "--out", path("Q.json"), "--quiet"});
+  ASSERT_EQ(q.code, 0) << q.err;
+  const nlohmann::json qv = readJson(path("Q.json"));
+  ASSERT_EQ(qv["methods"].size(), 3u);
+  EXPECT_EQ(qv["methods"][1]["name"], "spreading@params=" + path("q.json"));
+  EXPECT_EQ(qv["methods"][2]["name"], spec);
+  const nlohmann::json& q1 = qv["methods"][1]["parameters"]["spreading"];
+  EXPECT_DOUBLE_EQ(q1["spreadScale"].get<double>(), 1.5);
+  EXPECT_DOUBLE_EQ(q1["tauLow"].get<double>(), 0.3);
+  EXPECT_FALSE(q1["autoSpreadScale"].get<bool>());  // from --params, under the file
+  EXPECT_TRUE(q1["useMndvi"].get<bool>());
+  EXPECT_FALSE(qv["methods"][2]["parameters"]["spreading"]["useMndvi"].get<bool>());
+  const CliResult missing = run({"eval", "vegetation", "--dataset", "synthetic:" + path("scenes"), "--methods",
+                                 "spreading@params=" + path("nope.json"), "--out", path("M.json"), "--quiet"});
+  EXPECT_NE(missing.code, 0);
+  EXPECT_NE(missing.err.find("nope.json"), std::string::npos) << missing.err;
+  EXPECT_FALSE(fs::exists(path("M.json")));
   EXPECT_NE(r.out.find("spreading"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("over-exposure"), std::string::npos) << r.out;
 }

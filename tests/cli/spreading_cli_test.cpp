@@ -50,6 +50,24 @@ TEST_F(SpreadingCli, TrainWritesParamsThatBenchLoads) {
   EXPECT_GT(j.at("training").at("negatives").get<int>(), 0);
   EXPECT_EQ(j.at("spreading").at("segmentation.minSize").get<int>(), 10) << "--set is copied into the file";
   EXPECT_EQ(j.at("training").at("items").size(), 1u);
+  // Thresholds learned too (default --learn weights,thresholds): the file holds the winner. The
+  // plant blocks have NDVI >= 0.6, the soil blocks <= 0.13, so the best candidate is perfect.
+  const nlohmann::json& th = j.at("training").at("thresholds");
+  EXPECT_DOUBLE_EQ(th.at("best").at("meanIou").get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(j.at("spreading").at("tauUp").get<double>(), th.at("best").at("tauUp").get<double>());
+  EXPECT_DOUBLE_EQ(j.at("spreading").at("tauLow").get<double>(), th.at("best").at("tauLow").get<double>());
+  EXPECT_GT(th.at("candidates").size(), 100u);
+  const nlohmann::json& light = j.at("training").at("lighting").at("by_group").at("good");
+  EXPECT_EQ(light.at("good").get<int>() + light.at("harsh").get<int>(), 1);
+  const CliResult bad = run({"train", "spreading", "--dataset", ds, "--learn", "colour", "--out", path("q.json")});
+  EXPECT_NE(bad.code, 0);
+  EXPECT_NE(bad.err.find("--learn"), std::string::npos) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(path("q.json")));
+  const CliResult grid = run({"train", "spreading", "--dataset", ds, "--learn", "thresholds", "--tau-up", "0.5,x",
+                              "--out", path("q.json")});
+  EXPECT_NE(grid.code, 0);
+  EXPECT_NE(grid.err.find("--tau-up"), std::string::npos) << grid.err;
+  EXPECT_FALSE(std::filesystem::exists(path("q.json")));
 
   const CliResult b = run({"bench", "spreading", "--input", path("s_rgb.png"), path("s_nir.png"), "--layout",
                            "rgb+nir", "--params", path("p.json"), "--repeat", "2", "--threads", "1", "--json"});

@@ -343,6 +343,8 @@ TEST(SpreadingDetector, LightingCheckPicksTheHarshScale) {
   img.setBand(Band::Red, r);
   EXPECT_EQ(checkLighting(img, p), Lighting::Harsh);
   MultispectralImage dark = leafScene(64, 48, -0.3f);  // most visible means below 0.08
+  EXPECT_EQ(checkLighting(dark, p), Lighting::Good);     // the dark test is off by default
+  p.darkShare = 0.3;
   EXPECT_EQ(checkLighting(dark, p), Lighting::Harsh);
 }
 

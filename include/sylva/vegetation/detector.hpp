@@ -29,6 +29,11 @@
 //   spreading@K=V[/K=V...]  the same with SpreadingParams overrides on top of the configuration
 //                           (keys as SpreadingParams::applyOverride takes them, case-sensitive),
 //                           e.g. spreading@useMndvi=false, spreading@spreadScale=1.8/autoSpreadScale=false
+//   spreading@params=FILE   the spreading parameter file FILE (loadSpreadingParams(), over the
+//                           configuration); FILE is the rest of the spec and may contain '/'.
+//                           Keys before it apply on top of the file: spreading@useMndvi=false/params=FILE
+//   Spreading detections carry score = SpreadingResult::score (2^-k for a pixel that joined in
+//   round k, 1 for seeds, 0 never).
 // Thresholds are finite decimal numbers ("0.3", "-0.05", "1e-2"). The two-value forms use '/'
 // because ',' separates specs in lists.
 #pragma once

@@ -91,13 +91,19 @@ struct SpreadingParams {
   double spreadScaleHarsh = 1.8;
   bool autoSpreadScale = true;
   // Lighting check (ours; the text only says "an early step of checking lighting conditions"):
-  // Harsh when more than saturatedShare of the pixels have a visible band >= saturatedLevel
-  // (normalised) — shine / over-exposure — or more than darkShare of the pixels have a visible
-  // mean <= darkLevel — shadow / under-exposure.
-  double saturatedLevel = 0.98;
-  double saturatedShare = 0.05;
+  // Harsh when more than saturatedShare of the valid pixels have a visible band >= saturatedLevel
+  // (normalised) — highlights: shine, glare, over-exposure, and the sunlit parts of a frame whose
+  // exposure was opened for a large shadow — or more than darkShare of the pixels have a visible
+  // mean <= darkLevel. Defaults measured on synth v1 scenes (docs/methods.md "Lighting check"):
+  // the brightest visible band reaches half of full scale on <= 0.3 % of the pixels of good-light
+  // scenes and on >= 3.4 % under shining, shadow and over-exposure. The dark test is off
+  // (darkShare = 1): plants are dark in every visible band (green grass at 5–7 % of full scale), so
+  // a visible-darkness share mistakes a well-lit meadow for shadow. CWFID's parameter file keeps
+  // the earlier levels (0.98 / 0.05 / 0.08 / 0.30), under which all of its images are Good.
+  double saturatedLevel = 0.5;
+  double saturatedShare = 0.015;
   double darkLevel = 0.08;
-  double darkShare = 0.30;
+  double darkShare = 1.0;
 
   // Eq. 6.17 weights, w1 + w2 = 1 (validate() checks it to 1e-9). Learned with
   // `sylva train spreading` on CWFID's even half (data/params/spreading_cwfid.json; the command is
@@ -166,6 +172,11 @@ struct SpreadingResult {
   cv::Mat visionMask;        // CV_8UC1, VbS of the last iteration (tree + joined nodes)
   cv::Mat spectralMask;      // CV_8UC1, SRbS of the last iteration
   cv::Mat textureConfidence; // CV_32FC1, T_R of each pixel's superpixel (eq. 6.15)
+  // CV_32FC1 per-pixel score: 2^-k for a pixel that joined sVeg in round k (seeds: k = 0, score
+  // 1), 0 for a pixel that never joined. 2^-k = (τ_k − τ_low)/(τ_up − τ_low): the share of the
+  // seed threshold's margin above τ_low that was left when the pixel was admitted, so
+  // {score >= 2^-k} is exactly sVeg after round k and mask = {score > 0}.
+  cv::Mat score;
   Segmentation superpixels;  // step 2
   int iterations = 0;        // rounds of steps 3–7
   double spreadScaleUsed = 0;
@@ -246,5 +257,50 @@ struct WeightLearningResult {
 WeightLearningResult learnSpreadingWeights(const std::vector<io::DatasetItem>& items,
                                            const SpreadingParams& params,
                                            const WeightLearningOptions& options = {});
+
+// ---- learning the thresholds τ_up, τ_low, η_up, η_low (and whether MNDVI helps) -------------------
+// Not in §6.4 (which gives fixed values fitted to the MultiCam). A grid search on a training set:
+// steps 1–2 run once per item (prepare()), then steps 3–7 (spread()) for every candidate, scored
+// against the item's truth mask. Candidates: every (τ_up, τ_low) with τ_low < τ_up, each once with
+// useMndvi = false and, when tryMndvi, with every (η_up, η_low), η_low < η_up. The best candidate
+// maximises the criterion; ties go to the earlier candidate in this order: useMndvi = false first,
+// then τ_up, τ_low, η_up, η_low in the order the grid lists them. Other parameters (w1, w2, c,
+// superpixels, ...) are the ones passed in. Results are identical for any thread count (items run
+// in parallel into their own slots, sums in item order).
+enum class ThresholdCriterion {
+  MeanIou,     // mean over items of the pixel IoU (items whose truth and prediction are both empty skipped)
+  BalancedRate // (TP rate + TN rate) / 2 of the pixels pooled over all items
+};
+struct ThresholdLearningOptions {
+  std::vector<double> tauUp{0.3, 0.35, 0.4, 0.429, 0.5, 0.6};
+  std::vector<double> tauLow{0.0, 0.05, 0.1, 0.15, 0.2, 0.231, 0.25, 0.3, 0.35};
+  std::vector<double> etaUp{0.92, 0.94, 0.95, 0.961};
+  std::vector<double> etaLow{0.85, 0.9, 0.92, 0.956};
+  bool tryMndvi = true;
+  ThresholdCriterion criterion = ThresholdCriterion::MeanIou;
+};
+struct ThresholdCandidate {
+  double tauUp = 0, tauLow = 0, etaUp = 0, etaLow = 0;
+  bool useMndvi = false;
+  double meanIou = 0;     // mean pixel IoU over the items
+  double tpRate = 0, tnRate = 0;  // pooled pixels
+  double score = 0;       // the criterion
+};
+struct ThresholdLearningResult {
+  ThresholdCandidate best;
+  std::vector<ThresholdCandidate> candidates;  // every candidate, in grid order
+  std::vector<Lighting> lighting;              // the lighting check of each item (prepare())
+};
+// Throws sylva::Error("dataset", ...) without items / truth, Error("tauUp" | ..., ...) for an
+// empty grid or one with no valid pair.
+ThresholdLearningResult learnSpreadingThresholds(const std::vector<io::DatasetItem>& items,
+                                                 const SpreadingParams& params,
+                                                 const ThresholdLearningOptions& options = {});
+// The same on inputs prepared by SpreadingDetector::prepare() (seedIndex2 = MNDVI must be present
+// when options.tryMndvi) and truth masks (CV_8UC1, non-zero = vegetation) of the same sizes.
+ThresholdLearningResult learnSpreadingThresholds(const std::vector<SpreadingInputs>& inputs,
+                                                 const std::vector<cv::Mat>& truths,
+                                                 const SpreadingParams& params,
+                                                 const ThresholdLearningOptions& options = {});
 
 }  // namespace sylva::vegetation

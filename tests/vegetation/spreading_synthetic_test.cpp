@@ -1,0 +1,93 @@
+// The shipped synthetic parameter files (data/params/spreading_synthetic.json: sun + sky only;
+// spreading_synthetic_led.json: with the active 870 nm source), learned with `sylva train
+// spreading` on synth v1 scenes of seeds 1001–1020, on freshly generated scenes of other seeds
+// (two per lighting group and light set-up). Floors come from the baseline in the same run: the
+// learned spreading detector must not be behind NDVI >= 0.3 (the index rule it competes with) by
+// more than 0.02 mean pixel IoU, and must have a lower mean false-positive rate than NDVI. The lighting check must
+// call every good-light scene Good and every shining / shadow scene Harsh (docs/methods.md).
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <string>
+
+#include "sylva/spectral/indices.hpp"
+#include "sylva/synth/scene.hpp"
+#include "sylva/vegetation/spreading_detector.hpp"
+#include "test_data.hpp"
+
+namespace sylva::vegetation {
+namespace {
+
+struct Counts {
+  double tp = 0, fp = 0, fn = 0, tn = 0;
+  double iou() const { return tp + fp + fn > 0 ? tp / (tp + fp + fn) : 1.0; }
+};
+
+Counts count(const cv::Mat& mask, const cv::Mat& truth) {
+  Counts c;
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x) {
+      const bool p = mask.at<unsigned char>(y, x) != 0, t = truth.at<unsigned char>(y, x) != 0;
+      c.tp += p && t;
+      c.fp += p && !t;
+      c.fn += !p && t;
+      c.tn += !p && !t;
+    }
+  return c;
+}
+
+void checkParamsFile(const std::string& file, bool activeNir) {
+  const SpreadingParams params = loadSpreadingParams(test::sourceDir() / "data/params" / file);
+  const SpreadingDetector det(params);
+  double iouSpread = 0, iouNdvi = 0, fprSpread = 0, fprNdvi = 0;
+  int n = 0;
+  for (synth::Lighting l : synth::allLightings()) {
+    for (std::uint64_t seed : {50001u, 50002u}) {  // disjoint from training (1001–1020) and the study (1–100)
+      synth::SceneParams sp;
+      sp.width = 240;
+      sp.height = 180;
+      sp.seed = seed;
+      sp.lighting = l;
+      sp.activeNir = activeNir;
+      const synth::Scene scene = synth::generateScene(sp);
+      const SpreadingResult r = det.detect(scene.image);
+      const cv::Mat ndvi = spectral::computeIndex(spectral::IndexKind::Ndvi, scene.image);
+      cv::Mat ndviMask = ndvi >= 0.3f;  // NaN compares false: never vegetation
+      const Counts s = count(r.mask, scene.vegetationMask), b = count(ndviMask, scene.vegetationMask);
+      iouSpread += s.iou();
+      iouNdvi += b.iou();
+      fprSpread += s.fp / std::max(1.0, s.fp + s.tn);
+      fprNdvi += b.fp / std::max(1.0, b.fp + b.tn);
+      ++n;
+      const std::string name(synth::lightingName(l));
+      if (l == synth::Lighting::Good) {
+        EXPECT_EQ(r.lighting, Lighting::Good) << file << " seed " << seed;
+      }
+      if (l == synth::Lighting::Shining || l == synth::Lighting::Shadow) {
+        EXPECT_EQ(r.lighting, Lighting::Harsh) << file << " " << name << " seed " << seed;
+      }
+    }
+  }
+  iouSpread /= n, iouNdvi /= n, fprSpread /= n, fprNdvi /= n;
+  std::printf("%s: mean pixel IoU spreading %.3f, NDVI >= 0.3 %.3f; mean FP rate %.3f vs %.3f\n", file.c_str(),
+              iouSpread, iouNdvi, fprSpread, fprNdvi);
+  // Measured (docs/benchmarks.md): on synthetic scenes the learned spreading ties NDVI >= 0.3 in
+  // pixel IoU (the truth's dry plants, NDVI 0.07–0.2, are out of reach of both) and makes fewer
+  // false positives. The floor: not behind NDVI by more than 0.02 IoU (the spread of the two
+  // over 10 scenes), and strictly fewer false positives on average.
+  EXPECT_GE(iouSpread, iouNdvi - 0.02) << file << ": spreading mean IoU " << iouSpread << " vs NDVI >= 0.3 " << iouNdvi;
+  EXPECT_LT(fprSpread, fprNdvi) << file << ": spreading mean FP rate " << fprSpread << " vs NDVI " << fprNdvi;
+}
+
+TEST(SpreadingSynthetic, LearnedSunParametersMatchNdviWithFewerFalsePositives) { checkParamsFile("spreading_synthetic.json", false); }
+
+TEST(SpreadingSynthetic, LearnedLedParametersMatchNdviWithFewerFalsePositives) {
+  checkParamsFile("spreading_synthetic_led.json", true);
+}
+
+}  // namespace
+}  // namespace sylva::vegetation
