@@ -12,10 +12,13 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
+#include <vector>
 #include <string>
 
 #include "sylva/spectral/indices.hpp"
 #include "sylva/synth/scene.hpp"
+#include "sylva/synth/scene_writer.hpp"
 #include "sylva/vegetation/spreading_detector.hpp"
 #include "test_data.hpp"
 
@@ -87,6 +90,55 @@ TEST(SpreadingSynthetic, LearnedSunParametersMatchNdviWithFewerFalsePositives) {
 
 TEST(SpreadingSynthetic, LearnedLedParametersMatchNdviWithFewerFalsePositives) {
   checkParamsFile("spreading_synthetic_led.json", true);
+}
+
+// learnSpreadingThresholds on dataset items (loaded, prepared and scored in parallel) gives the
+// same result for 1 and 2 threads, and equals the prepared-inputs overload run serially.
+TEST(SpreadingThresholdLearning, ItemsRunIsThreadCountIndependent) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "sylva_spreading_learning_items";
+  std::filesystem::remove_all(dir);
+  std::vector<io::DatasetItem> items;
+  std::vector<SpreadingInputs> prepared;
+  std::vector<cv::Mat> truths;
+  SpreadingParams p;
+  const SpreadingDetector det(p);
+  int k = 0;
+  for (synth::Lighting l : {synth::Lighting::Good, synth::Lighting::Shadow, synth::Lighting::Shining}) {
+    synth::SceneParams sp;
+    sp.width = 96;
+    sp.height = 64;
+    sp.seed = 60001;
+    sp.lighting = l;
+    const synth::Scene scene = synth::generateScene(sp);
+    items.push_back(synth::writeScene(scene, dir, "s" + std::to_string(k++)));
+    prepared.push_back(det.prepare(scene.image));
+    truths.push_back(scene.vegetationMask);
+  }
+  ThresholdLearningOptions o;
+  o.tauUp = {0.4, 0.6};
+  o.tauLow = {0.2, 0.35};
+  o.etaUp = {0.961};
+  o.etaLow = {0.9};
+  const int saved = cv::getNumThreads();
+  cv::setNumThreads(1);
+  const ThresholdLearningResult a = learnSpreadingThresholds(items, p, o);
+  cv::setNumThreads(2);
+  const ThresholdLearningResult b = learnSpreadingThresholds(items, p, o);
+  cv::setNumThreads(saved);
+  const ThresholdLearningResult c = learnSpreadingThresholds(prepared, truths, p, o);
+  ASSERT_EQ(a.candidates.size(), 8u);
+  ASSERT_EQ(b.candidates.size(), a.candidates.size());
+  ASSERT_EQ(c.candidates.size(), a.candidates.size());
+  for (std::size_t i = 0; i < a.candidates.size(); ++i) {
+    EXPECT_EQ(a.candidates[i].meanIou, b.candidates[i].meanIou) << i;
+    EXPECT_EQ(a.candidates[i].tpRate, b.candidates[i].tpRate) << i;
+    EXPECT_EQ(a.candidates[i].meanIou, c.candidates[i].meanIou) << i;
+  }
+  EXPECT_EQ(a.best.tauUp, b.best.tauUp);
+  EXPECT_EQ(a.best.tauLow, b.best.tauLow);
+  EXPECT_EQ(a.lighting, b.lighting);
+  EXPECT_EQ(a.lighting, c.lighting);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
