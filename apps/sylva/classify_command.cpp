@@ -66,6 +66,7 @@ nlohmann::json classifyOne(const CloudModel& model, const std::string& id, const
 }
 
 void runClassify(const ClassifyCloudOptions& o, Context& ctx) {
+  reuseFreedMemory();  // clouds one after another reuse their buffers (cloud_support.hpp)
   if (o.inputs.empty() == o.dataset.empty()) throw Error("--input", "give either --input CLOUD... or --dataset SPEC");
   const CloudModel model = CloudModel::load(o.model, o.method);
   std::filesystem::create_directories(o.out);

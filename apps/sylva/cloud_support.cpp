@@ -1,5 +1,7 @@
 #include "cloud_support.hpp"
 
+#include <malloc.h>
+
 #include <chrono>
 
 #include "sylva/core/error.hpp"
@@ -9,6 +11,23 @@ namespace sylva::cli {
 io::CloudSplit resolveSplit(const std::string& text, const io::CloudDataset& ds, bool training) {
   if (text != "auto") return io::parseCloudSplit(text);
   if (ds.kind != "oakland") return io::CloudSplit::All;
+  return training ? io::CloudSplit::Train : io::CloudSplit::Test;
+}
+
+void reuseFreedMemory() {
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
+
+bool columnInSplit(int col, int cols, int sectors, io::CloudSplit split) {
+  if (sectors <= 0 || split == io::CloudSplit::All) return true;
+  const long long sector = static_cast<long long>(col) * sectors / cols;
+  return (sector % 2 == 0) == (split == io::CloudSplit::Train);
+}
+
+io::CloudSplit resolveSectorSplit(const std::string& text, int sectors, bool training) {
+  if (text != "auto") return io::parseCloudSplit(text);
+  if (sectors <= 0) return io::CloudSplit::All;
   return training ? io::CloudSplit::Train : io::CloudSplit::Test;
 }
 

@@ -21,6 +21,19 @@ namespace sylva::cli {
 // "auto" -> train: Train for oakland, All otherwise; evaluate: Test for oakland, All otherwise.
 io::CloudSplit resolveSplit(const std::string& text, const io::CloudDataset& ds, bool training);
 
+// Azimuth sectors of an organised scan (--sectors N): column col of `cols` lies in sector
+// col * N / cols; with split Train only even sectors count, with Test only odd ones, with All
+// every sector. N = 0 means "no sectors" (everything counts).
+bool columnInSplit(int col, int cols, int sectors, io::CloudSplit split);
+// "auto" with sectors -> Train (training) / Test (evaluation); otherwise resolveSplit.
+io::CloudSplit resolveSectorSplit(const std::string& text, int sectors, bool training);
+
+// Asks glibc to serve large blocks from the heap and to keep freed memory (mallopt
+// M_MMAP_THRESHOLD 256 MB, M_TRIM_THRESHOLD 1 GB), so a process classifying scan after scan
+// reuses its buffers instead of faulting fresh pages in for every scan (page faults cost more
+// than the features on a shared VM). Process-wide; call once before a classification loop.
+void reuseFreedMemory();
+
 // A trained model of either method.
 class CloudModel {
  public:

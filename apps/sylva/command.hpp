@@ -40,6 +40,7 @@ void registerTrainStructureCommand(CLI::App& app, Context& ctx);
 void registerClassifyCommand(CLI::App& app, Context& ctx);
 void registerEvalCloudCommand(CLI::App& app, Context& ctx);  // after registerEvalCommand
 void registerBenchSpreadingCommand(CLI::App& app, Context& ctx);
+void registerBenchStructureCommand(CLI::App& app, Context& ctx);
 
 // The "train" parent command: returns the existing one or creates it, so several files can add
 // `sylva train <method>` subcommands (train_spreading_command.cpp, train_structure_command.cpp).

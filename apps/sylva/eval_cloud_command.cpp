@@ -25,6 +25,7 @@ struct EvalCloudOptions {
   std::string pred;
   std::string out;
   std::string split = "auto";
+  int sectors = 0;
 };
 
 nlohmann::json nanToNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
@@ -50,7 +51,11 @@ void runEvalCloud(const EvalCloudOptions& o, Context& ctx) {
       throw Error((pred / "report.json").string(), "predictions are in classes " + rep["classes"].dump() +
                                                       ", grouping " + g.name + " has " + nlohmann::json(names).dump());
   }
-  const std::vector<io::CloudItem> items = splitItems(ds, resolveSplit(o.split, ds, false));
+  if (o.sectors < 0 || o.sectors > 1024) throw Error("--sectors", "must be in 0..1024");
+  if (o.sectors > 0 && ds.layout != io::CloudLayout::Ouster64)
+    throw Error("--sectors", "azimuth sectors need an organised (Ouster) dataset such as rellis:DIR");
+  const io::CloudSplit split = o.sectors ? resolveSectorSplit(o.split, o.sectors, false) : resolveSplit(o.split, ds, false);
+  const std::vector<io::CloudItem> items = splitItems(ds, o.sectors ? io::CloudSplit::All : split);
   eval::MulticlassConfusion pooled(names);
   std::map<std::uint32_t, std::vector<std::uint64_t>> bySource;  // id -> counts per predicted class (+unclassified)
   nlohmann::json perItem = nlohmann::json::array();
@@ -63,11 +68,26 @@ void runEvalCloud(const EvalCloudOptions& o, Context& ctx) {
       if (!it.hasTruth) throw Error(it.cloud.string(), "item has no truth labels");
       const PointCloud cloud = io::loadCloudItem(it);
       const std::vector<std::uint32_t> p = io::readLabelFile(labelPath, static_cast<long long>(cloud.size()));
-      const std::vector<int> truth = terrain::classesOfLabels(cloud.labels, g, it.cloud.string());
+      std::vector<int> truth = terrain::classesOfLabels(cloud.labels, g, it.cloud.string());
+      std::vector<std::uint8_t> scored(cloud.size(), 1);  // 0: outside the split's sectors
+      if (o.sectors) {
+        const io::RangeImage ri = io::ousterRangeImage(cloud);
+        std::fill(scored.begin(), scored.end(), 0);
+        for (int r = 0; r < ri.index.rows; ++r)
+          for (int c = 0; c < ri.index.cols; ++c) {
+            const int idx = ri.index.at<int>(r, c);
+            if (idx >= 0 && columnInSplit(c, ri.index.cols, o.sectors, split)) scored[static_cast<std::size_t>(idx)] = 1;
+          }
+      }
       eval::MulticlassConfusion conf(names);
       std::vector<int> predicted(p.size());
       std::uint64_t itemUnclassified = 0;
       for (std::size_t i = 0; i < p.size(); ++i) {
+        if (!scored[i]) {  // drawn in the picture, not scored
+          truth[i] = -1;
+          predicted[i] = p[i] < names.size() ? static_cast<int>(p[i]) : -1;
+          continue;
+        }
         if (p[i] == terrain::kUnclassifiedLabel) {
           predicted[i] = -1;
           if (truth[i] >= 0) ++itemUnclassified;
@@ -127,7 +147,8 @@ void runEvalCloud(const EvalCloudOptions& o, Context& ctx) {
   const nlohmann::json result = {{"metrics", pooled.toJson()},
                                  {"dataset", o.dataset},
                                  {"grouping", g.name},
-                                 {"split", io::toString(resolveSplit(o.split, ds, false))},
+                                 {"split", io::toString(split)},
+                                 {"sectors", o.sectors},
                                  {"items", perItem},
                                  {"unclassified_truth_points", unclassifiedTruth},
                                  {"per_source_label", sources},
@@ -158,6 +179,9 @@ void registerEvalCloudCommand(CLI::App& app, Context& ctx) {
   cmd->add_option("--pred", o->pred, "Folder with <id>.label from 'sylva classify cloud'")->required();
   cmd->add_option("--out", o->out, "eval.json to write (default PRED/eval.json)");
   cmd->add_option("--split", o->split, "auto | train | test | all (auto: oakland -> test = odd files)")
+      ->capture_default_str();
+  cmd->add_option("--sectors", o->sectors,
+                  "Organised scans: score only the split's azimuth sectors of N (test = odd sectors; 0 = off)")
       ->capture_default_str();
   cmd->footer(
       "eval.json: {\"metrics\": {\"confusion\": [[...]] (rows = truth), \"classes\", \"per_class\": [{\"name\",\n"

@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
   sylva::cli::registerClassifyCommand(app, ctx);
   sylva::cli::registerEvalCloudCommand(app, ctx);
   sylva::cli::registerBenchSpreadingCommand(app, ctx);
+  sylva::cli::registerBenchStructureCommand(app, ctx);
   sylva::cli::registerTrainSpreadingCommand(app, ctx);
   app.require_subcommand(1);
 

@@ -21,7 +21,31 @@ struct TrainStructureOptions {
   std::string out;
   std::size_t samplesPerClass = 0;
   std::uint64_t seed = 1;
+  std::string neighbourhood = "radius";
+  int sectors = 0;
+  int trees = 0;     // 0 = ForestParams default
+  int maxDepth = 0;  // 0 = ForestParams default
 };
+
+// Keeps the labels of the split's azimuth sectors (cloud_support.hpp) and sets every other cell
+// to an id the grouping ignores, so those points are neither drawn nor seen as truth.
+void maskSectors(PointCloud& organised, int sectors, io::CloudSplit split, const io::LabelGrouping& g,
+                 const std::string& subject) {
+  std::uint32_t ignoreId = 0;
+  bool found = false;
+  for (const auto& [id, cls] : g.map)
+    if (cls == io::LabelGrouping::kIgnore) {
+      ignoreId = id;
+      found = true;
+      break;
+    }
+  if (!found) throw Error("--sectors", "grouping " + g.name + " ignores no id, so sectors cannot be left out");
+  if (!organised.grid.organised()) throw Error(subject, "--sectors needs an organised scan");
+  const int cols = organised.grid.cols;
+  for (std::size_t i = 0; i < organised.size(); ++i)
+    if (!columnInSplit(static_cast<int>(i % static_cast<std::size_t>(cols)), cols, sectors, split))
+      organised.labels[i] = ignoreId;
+}
 
 io::LabelGrouping groupingFor(const std::string& name, const io::CloudDataset& ds) {
   if (name == "structure" || name == "munoz") return io::builtinGrouping(ds.kind + "-" + name);
@@ -31,7 +55,12 @@ io::LabelGrouping groupingFor(const std::string& name, const io::CloudDataset& d
 void runTrain(const TrainStructureOptions& o, Context& ctx) {
   const io::CloudDataset ds = io::openCloudDataset(o.dataset);
   const io::LabelGrouping grouping = groupingFor(o.grouping, ds);
-  const std::vector<io::CloudItem> items = splitItems(ds, resolveSplit(o.split, ds, true));
+  if (o.sectors < 0 || o.sectors > 1024) throw Error("--sectors", "must be in 0..1024");
+  if (o.sectors > 0 && ds.layout != io::CloudLayout::Ouster64)
+    throw Error("--sectors", "azimuth sectors need an organised (Ouster) dataset such as rellis:DIR");
+  // With sectors the split is over azimuth sectors of every item, not over items.
+  const io::CloudSplit split = o.sectors ? resolveSectorSplit(o.split, o.sectors, true) : resolveSplit(o.split, ds, true);
+  const std::vector<io::CloudItem> items = splitItems(ds, o.sectors ? io::CloudSplit::All : split);
   if (items.empty()) throw Error(o.dataset, "the split holds no items");
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<PointCloud> clouds;
@@ -42,6 +71,7 @@ void runTrain(const TrainStructureOptions& o, Context& ctx) {
     if (ds.layout == io::CloudLayout::Ouster64) {
       io::RangeImage ri = io::ousterRangeImage(c);
       c = std::move(ri.organised);
+      if (o.sectors) maskSectors(c, o.sectors, split, grouping, it.cloud.string());
     }
     clouds.push_back(std::move(c));
     progress.step("read " + it.id);
@@ -59,6 +89,11 @@ void runTrain(const TrainStructureOptions& o, Context& ctx) {
     p.seed = o.seed;
     p.forest.seed = o.seed;
     p.svm.seed = static_cast<std::uint32_t>(o.seed);
+    p.features.neighbourhood = terrain::parseStructureNeighbourhood(o.neighbourhood);
+    // The organised mode is the dissertation's depth-image form, NDVIER (eq. 8.3) included.
+    p.features.ndvier = p.features.neighbourhood == terrain::StructureNeighbourhood::Grid;
+    if (o.trees) p.forest.trees = o.trees;
+    if (o.maxDepth) p.forest.maxDepth = o.maxDepth;
     terrain::StructureClassifier sc(p);
     sc.train(clouds, grouping, report);
     sc.save(o.out);
@@ -74,7 +109,8 @@ void runTrain(const TrainStructureOptions& o, Context& ctx) {
   }
   std::printf("sylva train structure: %s model (%s, grouping %s) trained on %zu cloud(s) [%s] in %.1f s, written to %s\n",
               o.method.c_str(), o.method == "structure" ? o.classifier.c_str() : "gmm", grouping.name.c_str(),
-              items.size(), io::toString(resolveSplit(o.split, ds, true)), millisecondsSince(t0) / 1000.0,
+              items.size(), (std::string(io::toString(split)) + (o.sectors ? " sectors of " + std::to_string(o.sectors) : "")).c_str(),
+              millisecondsSince(t0) / 1000.0,
               o.out.c_str());
   std::fflush(stdout);
 }
@@ -98,14 +134,27 @@ void registerTrainStructureCommand(CLI::App& app, Context& ctx) {
   cmd->add_option("--samples-per-class", o->samplesPerClass,
                   "Training points drawn per class (0 = default: forest 10000, svm 4000, lalonde 5000)");
   cmd->add_option("--seed", o->seed, "Sampling / learner seed")->capture_default_str();
+  cmd->add_option("--neighbourhood", o->neighbourhood,
+                  "structure method: radius (metric spheres, any cloud) | grid (range-image windows + NDVIER, "
+                  "organised scans only)")
+      ->capture_default_str();
+  cmd->add_option("--sectors", o->sectors,
+                  "Organised scans: cut every scan into N azimuth sectors; --split train keeps the labels of "
+                  "even sectors, test odd ones (0 = off)")
+      ->capture_default_str();
+  cmd->add_option("--trees", o->trees, "Forest trees (0 = default 100)");
+  cmd->add_option("--max-depth", o->maxDepth, "Forest tree depth (0 = default 20)");
   cmd->add_option("--out", o->out, "Model file to write (plus MODEL.classifier[.json] for --method structure)")
       ->required();
   cmd->footer(
-      "Split: items sorted by id; even positions train, odd positions test (Oakland: 5 / 5 files).\n\n"
+      "Split: items sorted by id; even positions train, odd positions test (Oakland: 5 / 5 files). With\n"
+      "--sectors N (organised scans) the split is over azimuth sectors instead: auto = train = even sectors.\n\n"
       "Examples:\n"
       "  sylva train structure --dataset oakland:../shared/data/oakland --grouping structure --out m3.json\n"
       "  sylva train structure --dataset oakland:../shared/data/oakland --grouping munoz --method lalonde "
-      "--out lalonde5.json");
+      "--out lalonde5.json\n"
+      "  sylva train structure --dataset rellis:../shared/data/rellis3d-example --grouping structure "
+      "--neighbourhood grid --sectors 8 --out rellis_grid.json");
   cmd->callback([o, &ctx] { runTrain(*o, ctx); });
 }
 

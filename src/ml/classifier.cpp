@@ -1,5 +1,6 @@
 #include "sylva/ml/classifier.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -156,7 +157,12 @@ DecisionRule DecisionRule::fromJson(const json& j, const std::string& subject) {
 Classifier::~Classifier() = default;
 
 void Classifier::train(const Dataset& data) {
-  data.validate("dataset", true);
+  data.validate("dataset", !acceptsEmptyClasses());
+  if (acceptsEmptyClasses()) {
+    const auto present = data.classCounts();
+    if (std::count_if(present.begin(), present.end(), [](std::size_t c) { return c > 0; }) < 2)
+      throw Error("dataset", "need samples of at least 2 classes");
+  }
   FeatureScaler scaler;
   scaler.fit(data.features, data.featureNames, nanPolicy_);
   const cv::Mat scaled = scaler.transform(data.features);

@@ -10,77 +10,15 @@
 #include <opencv2/ml.hpp>
 
 #include "sylva/core/error.hpp"
+#include "sylva/ml/flat_forest.hpp"
 
 namespace sylva::ml {
 
 using nlohmann::json;
 
-// OpenCV's trees flattened into one array for prediction: OpenCV's own getVotes costs ~0.3 us
-// per tree and sample here; a flat walk over the same nodes gives the same votes much faster
-// (checked against getVotes in the tests) and lets us validate every index of a loaded model
-// before walking it.
-struct FlatNode {
-  int var = -1;          // split feature, -1 = leaf
-  float threshold = 0;   // go left when x[var] <= threshold (xor inversed)
-  bool inversed = false;
-  int left = -1, right = -1;
-  int cls = 0;           // class index voted for when the walk ends here
-};
-
 struct ForestClassifier::Impl {
   cv::Ptr<cv::ml::RTrees> trees;
-  std::vector<FlatNode> nodes;
-  std::vector<int> roots;
-
-  void flatten(int classCount, int dims, const std::string& subject) {
-    const auto& cvNodes = trees->getNodes();
-    const auto& cvSplits = trees->getSplits();
-    const auto& cvRoots = trees->getRoots();
-    if (cvRoots.empty()) throw Error(subject, "forest model has no trees");
-    const int n = static_cast<int>(cvNodes.size());
-    nodes.assign(cvNodes.size(), FlatNode{});
-    for (int i = 0; i < n; ++i) {
-      const auto& src = cvNodes[static_cast<std::size_t>(i)];
-      FlatNode& dst = nodes[static_cast<std::size_t>(i)];
-      const double v = src.value;
-      if (!(v >= 0 && v < classCount) || v != std::floor(v))
-        throw Error(subject, "forest model predicts a class outside the sidecar's classes");
-      dst.cls = static_cast<int>(v);
-      if (src.split < 0) continue;
-      if (src.split >= static_cast<int>(cvSplits.size()))
-        throw Error(subject, "forest model has a split index out of range");
-      const auto& sp = cvSplits[static_cast<std::size_t>(src.split)];
-      if (sp.varIdx < 0 || sp.varIdx >= dims || !std::isfinite(sp.c))
-        throw Error(subject, "forest model has a split on an unknown feature");
-      // Children must lie after their parent: rules out cycles in a damaged file.
-      if (src.left >= n || src.right >= n || (src.left >= 0 && src.left <= i) ||
-          (src.right >= 0 && src.right <= i))
-        throw Error(subject, "forest model has a child index out of range");
-      dst.var = sp.varIdx;
-      dst.threshold = sp.c;
-      dst.inversed = sp.inversed;
-      dst.left = src.left;
-      dst.right = src.right;
-    }
-    roots.clear();
-    for (int r : cvRoots) {
-      if (r < 0 || r >= n) throw Error(subject, "forest model has a root index out of range");
-      roots.push_back(r);
-    }
-  }
-
-  int leafClass(int root, const float* x) const noexcept {
-    int cur = root;
-    for (;;) {
-      const FlatNode& nd = nodes[static_cast<std::size_t>(cur)];
-      if (nd.var < 0) break;
-      const bool left = (x[nd.var] <= nd.threshold) != nd.inversed;
-      const int next = left ? nd.left : nd.right;
-      if (next < 0) break;  // OpenCV stops at the last valid node
-      cur = next;
-    }
-    return nodes[static_cast<std::size_t>(cur)].cls;
-  }
+  FlatForest flat;  // the same trees as compact node arrays (flat_forest.hpp), used to predict
 };
 
 namespace {
@@ -157,42 +95,17 @@ void ForestClassifier::fit(const cv::Mat& scaled, const std::vector<int>& labels
   }
   auto impl = std::make_unique<Impl>();
   impl->trees = rt;
-  impl->flatten(classCount, scaled.cols, "forest");
+  impl->flat = FlatForest::fromRTrees(*rt, classCount, scaled.cols, "forest");
   impl_ = std::move(impl);
 }
 
 cv::Mat ForestClassifier::scores(const cv::Mat& scaled) const {
   if (!impl_) throw Error("forest", "not trained");
-  const int K = classCount();
-  cv::Mat out(scaled.rows, K, CV_32F);
-  const float inv = 1.0f / static_cast<float>(impl_->roots.size());
-  const Impl& impl = *impl_;
-  // Rows are independent: identical results for any thread count. Tree-major over blocks of rows
-  // keeps one tree's nodes in cache while the block walks it.
-  constexpr int kBlock = 256;
-  const int D = scaled.cols;
-  cv::parallel_for_(cv::Range(0, (scaled.rows + kBlock - 1) / kBlock), [&](const cv::Range& range) {
-    std::vector<float> x(static_cast<std::size_t>(kBlock) * static_cast<std::size_t>(D));
-    std::vector<int> votes(static_cast<std::size_t>(kBlock) * static_cast<std::size_t>(K));
-    for (int b = range.start; b < range.end; ++b) {
-      const int r0 = b * kBlock, n = std::min(kBlock, scaled.rows - r0);
-      for (int i = 0; i < n; ++i) {
-        const double* src = scaled.ptr<double>(r0 + i);
-        float* dst = &x[static_cast<std::size_t>(i) * static_cast<std::size_t>(D)];
-        for (int c = 0; c < D; ++c) dst[c] = static_cast<float>(src[c]);
-      }
-      std::fill(votes.begin(), votes.end(), 0);
-      for (int root : impl.roots)
-        for (int i = 0; i < n; ++i)
-          ++votes[static_cast<std::size_t>(i) * static_cast<std::size_t>(K) +
-                  static_cast<std::size_t>(impl.leafClass(root, &x[static_cast<std::size_t>(i) * static_cast<std::size_t>(D)]))];
-      for (int i = 0; i < n; ++i) {
-        float* o = out.ptr<float>(r0 + i);
-        const int* v = &votes[static_cast<std::size_t>(i) * static_cast<std::size_t>(K)];
-        for (int k = 0; k < K; ++k) o[k] = static_cast<float>(v[k]) * inv;
-      }
-    }
-  });
+  cv::Mat x;
+  scaled.convertTo(x, CV_32F);
+  const cv::Mat votes = impl_->flat.votes(x);
+  cv::Mat out;
+  votes.convertTo(out, CV_32F, 1.0 / impl_->flat.treeCount());
   return out;
 }
 
@@ -242,7 +155,7 @@ void ForestClassifier::restore(const json& j, const std::string& bytes, const st
     if (impl->trees->getVarCount() != dims())
       throw Error(subject, "forest model expects " + std::to_string(impl->trees->getVarCount()) +
                                " features, the sidecar " + std::to_string(dims()));
-    impl->flatten(classCount(), dims(), subject);
+    impl->flat = FlatForest::fromRTrees(*impl->trees, classCount(), dims(), subject);
   } catch (const cv::Exception& e) {
     throw Error(subject, std::string("malformed forest model: ") + e.err);
   }

@@ -1,8 +1,10 @@
 // Structure classifier (ch. 8). Contract: include/sylva/terrain/structure_classifier.hpp.
 #include "sylva/terrain/structure_classifier.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 
 #include <nlohmann/json.hpp>
 
@@ -118,13 +120,20 @@ void StructureClassifier::trainFeatures(const std::vector<const StructureFeature
   }
   for (const auto& c : grouping.classes) data.classNames.push_back(c.name);
   data.featureNames = names;
+  std::unique_ptr<ml::Classifier> model;
+  if (params_.learner == StructureLearner::Svm) model = std::make_unique<ml::SvmClassifier>(params_.svm);
+  else model = std::make_unique<ml::ForestClassifier>(params_.forest);
+  // A class absent from the data (RELLIS 000104 has no pole / log points) is fine for the forest
+  // (it is then never predicted, and said so); the SVM needs every class.
   const auto counts = data.classCounts();
   for (int c = 0; c < k; ++c)
-    if (counts[static_cast<std::size_t>(c)] == 0)
-      throw Error("structure classifier", "class '" + grouping.classes[static_cast<std::size_t>(c)].name +
-                                              "' has no training points");
-  if (params_.learner == StructureLearner::Svm) model_ = std::make_unique<ml::SvmClassifier>(params_.svm);
-  else model_ = std::make_unique<ml::ForestClassifier>(params_.forest);
+    if (counts[static_cast<std::size_t>(c)] == 0) {
+      const std::string& name = grouping.classes[static_cast<std::size_t>(c)].name;
+      if (!model->acceptsEmptyClasses())
+        throw Error("structure classifier", "class '" + name + "' has no training points");
+      if (progress) progress("class '" + name + "' has no training points: the model will never predict it");
+    }
+  model_ = std::move(model);
   const auto t0 = Clock::now();
   model_->train(data);
   trainingSamples_ = keep.size();
@@ -154,9 +163,20 @@ CloudClassification StructureClassifier::classifyFeatures(const StructureFeature
   rows.reserve(n);
   for (std::size_t i = 0; i < n; ++i)
     if (f.usable[i]) rows.push_back(static_cast<int>(i));
-  cv::Mat x(static_cast<int>(rows.size()), f.matrix.cols, CV_32F);
-  for (std::size_t r = 0; r < rows.size(); ++r) f.matrix.row(rows[r]).copyTo(x.row(static_cast<int>(r)));
-  const std::vector<int> pred = rows.empty() ? std::vector<int>{} : m.predict(x);
+  // Blocks of rows: the per-call buffers (copied rows, scaled doubles, votes) stay a few MB and
+  // are reused, instead of N x D copies of fresh memory (page faults dominate on a shared VM).
+  constexpr std::size_t kBlock = 8192;
+  const std::size_t rowBytes = static_cast<std::size_t>(f.matrix.cols) * sizeof(float);
+  std::vector<int> pred(rows.size());
+  cv::Mat x;
+  for (std::size_t b0 = 0; b0 < rows.size(); b0 += kBlock) {
+    const std::size_t nb = std::min(kBlock, rows.size() - b0);
+    x.create(static_cast<int>(nb), f.matrix.cols, CV_32F);
+    for (std::size_t r = 0; r < nb; ++r)
+      std::memcpy(x.ptr<float>(static_cast<int>(r)), f.matrix.ptr<float>(rows[b0 + r]), rowBytes);
+    const std::vector<int> p = m.predict(x);
+    std::copy(p.begin(), p.end(), pred.begin() + static_cast<std::ptrdiff_t>(b0));
+  }
   out.classOfPoint.assign(n, kUnclassified);
   for (std::size_t r = 0; r < rows.size(); ++r) out.classOfPoint[static_cast<std::size_t>(rows[r])] = pred[r];
   out.stageMs.emplace_back("classify", std::chrono::duration<double, std::milli>(Clock::now() - t0).count());

@@ -16,6 +16,7 @@
 #include "sylva/features/geometry.hpp"
 #include "sylva/features/geometry_region.hpp"
 #include "sylva/segmentation/graph_segmentation.hpp"
+#include "structure_features_detail.hpp"
 
 namespace sylva::terrain {
 namespace {
@@ -94,6 +95,11 @@ std::vector<std::int32_t> segmentKnnGraph(const PointCloud& c, const features::E
   return std::vector<std::int32_t>(g.labels.begin(), g.labels.end());
 }
 
+}  // namespace
+
+// Shared with the organised-grid path (structure_features_grid.cpp, structure_features_detail.hpp).
+namespace detail {
+
 std::vector<std::int32_t> segmentOrganised(const PointCloud& c, const CloudSegmentationParams& p,
                                            int& count) {
   const int rows = c.grid.rows, cols = c.grid.cols;
@@ -117,10 +123,6 @@ std::vector<std::int32_t> segmentOrganised(const PointCloud& c, const CloudSegme
   count = seg.count;
   return features::segmentIdsOf(seg, c.grid);
 }
-
-struct SegmentStats {
-  float lin, plan, scat, vert, dirz, logsize, zext, ext, height;
-};
 
 std::vector<SegmentStats> segmentStatistics(const PointCloud& c, const std::vector<std::int32_t>& seg,
                                             int count, const std::vector<float>& height) {
@@ -185,10 +187,6 @@ std::vector<SegmentStats> segmentStatistics(const PointCloud& c, const std::vect
   return out;
 }
 
-struct ColumnFeatures {
-  std::vector<float> below, above, extent;
-};
-
 // Vertical context in xy columns of `cell` metres: slabs of `slab` metres of height above ground
 // (64 slabs), a bit per occupied slab. below = occupied share of the slabs strictly between the
 // ground slab and the point's; above = occupied share of the 8 slabs above the point; extent =
@@ -233,7 +231,13 @@ ColumnFeatures columnFeatures(const PointCloud& c, const std::vector<std::uint8_
   return out;
 }
 
-}  // namespace
+}  // namespace detail
+
+using detail::ColumnFeatures;
+using detail::SegmentStats;
+using detail::columnFeatures;
+using detail::segmentOrganised;
+using detail::segmentStatistics;
 
 void CloudSegmentationParams::validate() const {
   if (!(rangeK > 0) || !std::isfinite(rangeK)) throw Error("segmentation.rangeK", "must be > 0");
@@ -255,10 +259,11 @@ void StructureFeatureParams::validate() const {
   if (!(groundCell > 0) || !std::isfinite(groundCell)) throw Error("features.groundCell", "must be > 0");
   if (groundWindow < 0 || groundWindow > 50) throw Error("features.groundWindow", "must be in 0..50");
   segmentation.validate();
+  detail::validateGridParams(*this);
 }
 
 nlohmann::json StructureFeatureParams::toJson() const {
-  return {{"radii", radii},
+  nlohmann::json j = {{"radii", radii},
           {"min_points", minPoints},
           {"conditional_radius", conditionalRadius},
           {"ground_cell", groundCell},
@@ -271,6 +276,8 @@ nlohmann::json StructureFeatureParams::toJson() const {
             {"graph_k", segmentation.graphK},
             {"graph_min_size", segmentation.graphMinSize},
             {"feature_weight", segmentation.featureWeight}}}};
+  detail::gridParamsToJson(*this, j);
+  return j;
 }
 
 StructureFeatureParams StructureFeatureParams::fromJson(const nlohmann::json& j, const std::string& subject) {
@@ -289,6 +296,7 @@ StructureFeatureParams StructureFeatureParams::fromJson(const nlohmann::json& j,
     p.segmentation.graphK = s.at("graph_k").get<double>();
     p.segmentation.graphMinSize = s.at("graph_min_size").get<int>();
     p.segmentation.featureWeight = s.at("feature_weight").get<double>();
+    detail::gridParamsFromJson(j, p);
   } catch (const nlohmann::json::exception& e) {
     throw Error(subject, std::string("malformed feature parameters: ") + e.what());
   }
@@ -297,6 +305,7 @@ StructureFeatureParams StructureFeatureParams::fromJson(const nlohmann::json& j,
 }
 
 std::vector<std::string> structureFeatureNames(const StructureFeatureParams& params) {
+  if (params.neighbourhood == StructureNeighbourhood::Grid) return detail::gridStructureFeatureNames(params);
   std::vector<std::string> names;
   for (float r : params.radii) {
     const std::string t = radiusTag(r);
@@ -364,6 +373,7 @@ std::vector<float> heightAboveGround(const PointCloud& cloud, const std::vector<
 StructureFeatures computeStructureFeatures(const PointCloud& cloud, const StructureFeatureParams& params) {
   params.validate();
   cloud.validate();
+  if (params.neighbourhood == StructureNeighbourhood::Grid) return detail::computeGridStructureFeatures(cloud, params);
   const bool organised = cloud.grid.organised();
   if (params.ndvier && !organised)
     throw Error("features.ndvier", "NDVIER needs an organised scan (range-image grid); this cloud has none");

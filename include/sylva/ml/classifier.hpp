@@ -71,8 +71,9 @@ class Classifier {
   Classifier(const Classifier&) = delete;
   Classifier& operator=(const Classifier&) = delete;
 
-  // Validates the dataset (every class needs >= 1 sample), fits the scaler, then the model.
-  // Resets the decision rule to identity.
+  // Validates the dataset (every class needs >= 1 sample, unless acceptsEmptyClasses(): then at
+  // least 2 classes need samples and the others are simply never predicted), fits the scaler,
+  // then the model. Resets the decision rule to identity.
   void train(const Dataset& data);
 
   // N x K CV_32F scores; X is N x D (CV_32F or CV_64F), D = dims(). `imputed` receives the number
@@ -94,6 +95,10 @@ class Classifier {
 
   const DecisionRule& decisionRule() const noexcept { return rule_; }
   void setDecisionRule(DecisionRule rule);  // validates against classCount()
+
+  // True when the learner can be trained with some named classes absent (the forest: its trees
+  // then never vote for them); the SVM needs every class.
+  virtual bool acceptsEmptyClasses() const noexcept { return false; }
 
   virtual ScoreKind scoreKind() const = 0;
   virtual const char* kind() const noexcept = 0;  // "svm" | "forest"

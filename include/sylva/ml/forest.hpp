@@ -1,9 +1,12 @@
 // Random forest classifier on OpenCV's cv::ml::RTrees, behind sylva::ml::Classifier.
 //
 // Scores are vote fractions (ScoreKind::VoteFraction): the share of trees voting for each class,
-// the same votes as cv::ml::RTrees::getVotes, but from sylva's flat copy of the trained trees
-// (every node and split index validated once, then walked without OpenCV's per-call overhead). Features go through the same FeatureScaler as the SVM (trees
-// are invariant to it; it is kept so the NaN policy and the model files are uniform).
+// the same votes as cv::ml::RTrees::getVotes, but from ml::FlatForest (flat_forest.hpp), a
+// compact copy of the trained trees built once at train / load time (every node validated, then
+// walked branch-free, 8 samples in lockstep, in parallel). Model files stay OpenCV's YAML.
+// Features go through the same FeatureScaler as the SVM (trees are invariant to it; it is kept
+// so the NaN policy and the model files are uniform). Classes without training samples are
+// allowed (acceptsEmptyClasses): the trees never vote for them.
 //
 // Class priors (ForestParams::classPriors) are OpenCV's DTrees priors: they re-weight the classes
 // in the split criterion at training time (a class with prior 2 counts twice). For adjustments
@@ -47,6 +50,7 @@ class ForestClassifier final : public Classifier {
 
   ScoreKind scoreKind() const override { return ScoreKind::VoteFraction; }
   const char* kind() const noexcept override { return "forest"; }
+  bool acceptsEmptyClasses() const noexcept override { return true; }
 
   struct Impl;
 

@@ -31,6 +31,17 @@
 //       slab and the point's (1 for poles, trunks and walls, ~0 for wires), of the 8 slabs above
 //       the point, and the column's z extent (m)
 //     ndvier, seg_ndvier: eq. 8.3 per point and its segment mean (only with `ndvier`, organised)
+// - Organised-grid mode (neighbourhood = Grid; organised clouds only, else sylva::Error
+//   "features.neighbourhood"): the dissertation's depth-image-native form (§8.2.2, Fig. 8.4).
+//   Segments as for organised clouds above. Columns:
+//     per window w = (2 halfRows + 1) x (2 halfCols + 1) in `windows` (rings x columns, azimuth
+//       wrap; features::GridWindow, running sums, O(1) per point):
+//       lin_wRxC, plan_wRxC, scat_wRxC, vert_wRxC, dirz_wRxC, logn_wRxC (valid pixels in the window)
+//     cond_lin .. cond_dirz: SameSegment{GridWindow{conditionalWindow}} — the M pixels of the
+//       window around the point that lie in its range-image segment (Fig. 8.4)
+//     seg_*, height, col_below, col_above, col_ext: as above
+//     range (m): distance from the sensor (the window's metric size grows with it)
+//     ndvier, seg_ndvier: as above (with `ndvier`)
 // - Local ground: the xy plane is cut into square cells of `groundCell` metres; a cell's floor is
 //   the lowest z among its points; the ground under a point is the lowest floor in the
 //   (2 groundWindow + 1)^2 cells around its cell (so a cell fully covered by a canopy or a facade
@@ -64,7 +75,24 @@ struct CloudSegmentationParams {
   void validate() const;       // throws sylva::Error("segmentation.<field>", ...)
 };
 
+// Where the per-point eigen-features and the conditional statistics take their neighbours.
+enum class StructureNeighbourhood { Radius, Grid };
+const char* toString(StructureNeighbourhood n) noexcept;              // "radius" | "grid"
+StructureNeighbourhood parseStructureNeighbourhood(const std::string& text);  // throws sylva::Error
+
+// A grid window of (2 halfRows + 1) x (2 halfCols + 1) pixels (rings x columns).
+struct GridWindowSize {
+  int halfRows = 1, halfCols = 2;
+  bool operator==(const GridWindowSize&) const = default;
+};
+
 struct StructureFeatureParams {
+  StructureNeighbourhood neighbourhood = StructureNeighbourhood::Radius;
+  // grid mode (organised scans): window scales and the conditional window. Ouster OS1-64 pixels
+  // are ~0.5 deg (rings) x 0.18 deg (columns), so halfCols ~ 2.5 halfRows keeps windows square.
+  std::vector<GridWindowSize> windows{{1, 2}, {2, 5}, {4, 10}};  // 1..8 scales
+  GridWindowSize conditionalWindow{3, 7};
+  // radius mode
   std::vector<float> radii{0.4f, 0.8f, 1.6f};  // metres, 1..8 scales
   int minPoints = 3;
   float conditionalRadius = 0.8f;  // metres
