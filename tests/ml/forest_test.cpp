@@ -137,3 +137,45 @@ TEST(Forest, PredictionIsIdenticalForAnyThreadCount) {
   cv::setNumThreads(old);
   EXPECT_EQ(cv::norm(one, four, cv::NORM_INF), 0.0);
 }
+
+TEST(Forest, FlatForestEqualsOpenCVWithAnAbsentClass) {
+  // Three named classes, samples of classes 0 and 2 only (as RELLIS 000104 has no linear points):
+  // the forest trains, never votes for class 1, and its votes equal OpenCV's getVotes exactly.
+  Dataset d = test::blobs({{0.f, 0.f}, {2.f, 0.f}}, {300, 300}, 0.9f, 4, 46);
+  for (int& l : d.labels) l = l == 1 ? 2 : 0;
+  d.classNames = {"a", "b", "c"};
+  ForestParams p;
+  p.trees = 30;
+  p.maxDepth = 12;
+  ForestClassifier forest(p);
+  forest.train(d);
+  const Dataset probe = test::blobs({{0.f, 0.f}, {2.f, 0.f}}, {400, 400}, 1.2f, 4, 47);
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("sylva_forest_absent_" + std::to_string(::getpid()) + ".yml");
+  forest.save(path);
+  cv::FileStorage fs(path.string(), cv::FileStorage::READ);
+  auto rt = cv::ml::RTrees::create();
+  rt->read(fs["forest"]);
+  const auto loaded = loadClassifier(path);
+  std::filesystem::remove(path);
+  std::filesystem::remove(path.string() + ".json");
+  cv::Mat samples;
+  forest.scaler().transform(probe.features).convertTo(samples, CV_32F);
+  cv::Mat votes;
+  rt->getVotes(samples, votes, 0);
+  const cv::Mat ours = forest.predictScores(probe.features);
+  const cv::Mat reloaded = loaded->predictScores(probe.features);
+  EXPECT_EQ(cv::norm(ours, reloaded, cv::NORM_INF), 0.0);
+  int mismatches = 0;
+  for (int r = 0; r < ours.rows; ++r) {
+    EXPECT_EQ(ours.at<float>(r, 1), 0.0f);
+    for (int c = 0; c < votes.cols; ++c)
+      mismatches += std::lround(ours.at<float>(r, votes.at<int>(0, c)) * 30.0f) != votes.at<int>(r + 1, c);
+  }
+  EXPECT_EQ(mismatches, 0);
+  // A dataset with a single populated class is still refused.
+  Dataset one = d;
+  for (int& l : one.labels) l = 0;
+  ForestClassifier f1(p);
+  EXPECT_THROW(f1.train(one), Error);
+}
