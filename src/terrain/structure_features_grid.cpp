@@ -133,10 +133,9 @@ Eigen5 featuresOfMoments(const double* m) {
   return f;
 }
 
-inline int wrapColumn(int c, int cols) {
-  c %= cols;
-  return c < 0 ? c + cols : c;
-}
+// Column c wrapped into [0, cols) for c in (-cols, 2 cols) — windows are at most the scan wide
+// (checked), so no division is needed in the inner loops.
+inline int wrapColumn(int c, int cols) { return c < 0 ? c + cols : (c >= cols ? c - cols : c); }
 
 inline void addPoint(double* m, double dx, double dy, double dz, double sign) {
   m[0] += sign;
@@ -249,11 +248,14 @@ void conditionalFeatures(const PointCloud& c, const std::vector<std::uint8_t>& u
         }
         const float qx = c.x[i], qy = c.y[i], qz = c.z[i];
         double m[kM] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+        const int c0 = wrapColumn(col - w.halfCols, cols);
         for (int rr = r0; rr <= r1; ++rr) {
           const std::size_t rowBase = static_cast<std::size_t>(rr) * cols;
-          for (int d = -w.halfCols; d <= w.halfCols; ++d) {
-            const std::size_t j = rowBase + static_cast<std::size_t>(wrapColumn(col + d, cols));
-            if (seg[j] != s) continue;  // unusable pixels have segment -1
+          const std::int32_t* segRow = seg.data() + rowBase;
+          int cc = c0;
+          for (int d = -w.halfCols; d <= w.halfCols; ++d, cc = cc + 1 == cols ? 0 : cc + 1) {
+            if (segRow[cc] != s) continue;  // unusable pixels have segment -1
+            const std::size_t j = rowBase + static_cast<std::size_t>(cc);
             addPoint(m, c.x[j] - qx, c.y[j] - qy, c.z[j] - qz, 1.0);
           }
         }

@@ -2,6 +2,7 @@
 // surface, vertical pole = linear, random blob = scatter; model files; error paths.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -139,7 +140,18 @@ TEST(StructureClassifier, UntrainedAndMissingClassesAreErrors) {
   PointCloud noPole = syntheticScene(1);
   for (auto& l : noPole.labels)
     if (l == kPole) l = kGround;
-  EXPECT_THROW(sc.train({noPole}, io::builtinGrouping("oakland-structure")), Error);
+  // A class without training points: the forest trains and never predicts it; the SVM refuses.
+  const io::LabelGrouping g = io::builtinGrouping("oakland-structure");
+  StructureClassifierParams sp;
+  sp.learner = StructureLearner::Svm;
+  StructureClassifier svm(sp);
+  EXPECT_THROW(svm.train({noPole}, g), Error);
+  StructureClassifierParams fp;
+  fp.forest.trees = 10;
+  StructureClassifier forest(fp);
+  forest.train({noPole}, g);
+  const CloudClassification r = forest.classify(syntheticScene(2));
+  EXPECT_EQ(std::count(r.classOfPoint.begin(), r.classOfPoint.end(), 1), 0);  // 1 = linear
 }
 
 TEST(LalondeClassifier, SaliencyGmmSeparatesSyntheticClassesAndRoundTrips) {

@@ -91,7 +91,7 @@ struct StructureFeatureParams {
   // grid mode (organised scans): window scales and the conditional window. Ouster OS1-64 pixels
   // are ~0.5 deg (rings) x 0.18 deg (columns), so halfCols ~ 2.5 halfRows keeps windows square.
   std::vector<GridWindowSize> windows{{1, 2}, {2, 5}, {4, 10}};  // 1..8 scales
-  GridWindowSize conditionalWindow{3, 7};
+  GridWindowSize conditionalWindow{2, 5};
   // radius mode
   std::vector<float> radii{0.4f, 0.8f, 1.6f};  // metres, 1..8 scales
   int minPoints = 3;
