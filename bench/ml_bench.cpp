@@ -1,6 +1,7 @@
 // Prediction throughput (samples/s) of sylva's SVM and forest on a 20-D, 3-class problem, with
 // libsvm's own svm_predict loop over the same model as the reference for the SVM wrapper and
-// OpenCV's RTrees::getVotes on the same trees as the reference for the forest.
+// OpenCV's RTrees::getVotes on the same trees as the reference for the forest (sylva predicts with
+// ml::FlatForest, flat_forest.hpp).
 //
 //   build/bin/ml_bench
 //   build/bin/ml_bench --benchmark_filter=Svm
