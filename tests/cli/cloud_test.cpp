@@ -62,5 +62,31 @@ TEST_F(CloudCli, TrainClassifyEvalRoundTrip) {
   EXPECT_NE(r.errorLines()[0].find("--method structure"), std::string::npos) << r.err;
 }
 
+TEST_F(CloudCli, OrganisedOptionsRefuseUnorganisedDatasets) {
+  std::filesystem::create_directories(dir() / "oak");
+  writeOakland("a_train.xyz_label_conf", 1);
+  const std::string ds = "oakland:" + path("oak");
+  // Azimuth sectors need an organised dataset: one error line naming --sectors, no model file.
+  CliResult r = run({"train", "structure", "--dataset", ds, "--sectors", "8", "--out", path("m.json"), "-q"});
+  EXPECT_EQ(r.code, 1);
+  ASSERT_EQ(r.errorLines().size(), 1u) << r.err;
+  EXPECT_NE(r.errorLines()[0].find("--sectors"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(path("m.json")));
+  // Grid features need a range-image grid.
+  r = run({"train", "structure", "--dataset", ds, "--neighbourhood", "grid", "--out", path("g.json"), "-q"});
+  EXPECT_EQ(r.code, 1);
+  ASSERT_EQ(r.errorLines().size(), 1u) << r.err;
+  EXPECT_NE(r.errorLines()[0].find("features.neighbourhood"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(path("g.json")));
+  r = run({"train", "structure", "--dataset", ds, "--neighbourhood", "knn", "--out", path("k.json"), "-q"});
+  EXPECT_EQ(r.code, 1);
+  r = run({"eval", "cloud", "--dataset", ds, "--pred", path("oak"), "--sectors", "4", "-q"});
+  EXPECT_EQ(r.code, 1);
+  // bench structure: a missing model is one clean error.
+  r = run({"bench", "structure", "--input", path("oak/a_train.xyz_label_conf"), "--model", path("none.json")});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.errorLines().size(), 1u) << r.err;
+}
+
 }  // namespace
 }  // namespace sylva::test
