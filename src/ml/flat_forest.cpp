@@ -81,7 +81,7 @@ int FlatForest::maxDepth() const noexcept {
 }
 
 void FlatForest::votesOfBlock(const float* x, std::size_t stride, int n, std::int32_t* votes) const {
-  constexpr int kLanes = 8;
+  constexpr int kLanes = 16;
   const Node* nodes = nodes_.data();
   const std::int32_t* cls = cls_.data();
   const auto K = static_cast<std::size_t>(classCount_);

@@ -14,7 +14,7 @@
 //   (as in OpenCV; sylva's scaler imputes NaN before prediction anyway).
 // - Layout: 16-byte nodes {threshold, var, child[2]}; `inversed` is folded into the child order;
 //   leaves point to themselves, so every walk of a tree runs a fixed number of steps (the tree's
-//   depth) with no data-dependent branch, and 8 samples walk a tree in lockstep (independent
+//   depth) with no data-dependent branch, and 16 samples walk a tree in lockstep (independent
 //   loads in flight). Trees are evaluated tree-major over blocks of 256 samples so one tree's
 //   nodes stay in cache while the block walks it.
 // - votes(samples): samples is N x dims CV_32F (any row stride); returns N x classCount CV_32S

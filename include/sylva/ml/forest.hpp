@@ -3,7 +3,7 @@
 // Scores are vote fractions (ScoreKind::VoteFraction): the share of trees voting for each class,
 // the same votes as cv::ml::RTrees::getVotes, but from ml::FlatForest (flat_forest.hpp), a
 // compact copy of the trained trees built once at train / load time (every node validated, then
-// walked branch-free, 8 samples in lockstep, in parallel). Model files stay OpenCV's YAML.
+// walked branch-free, 16 samples in lockstep, in parallel). Model files stay OpenCV's YAML.
 // Features go through the same FeatureScaler as the SVM (trees are invariant to it; it is kept
 // so the NaN policy and the model files are uniform). Classes without training samples are
 // allowed (acceptsEmptyClasses): the trees never vote for them.
