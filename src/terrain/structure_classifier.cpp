@@ -17,11 +17,34 @@ using Clock = std::chrono::steady_clock;
 std::vector<std::pair<std::string, double>> featureStages(const StageTimes& t) {
   return {{"prepare", t.prepare},          {"eigen_multiscale", t.eigen}, {"segmentation", t.segmentation},
           {"conditional", t.conditional},  {"ground", t.ground},          {"segment_stats", t.segmentStats},
-          {"ndvier", t.ndvier}};
+          {"context", t.context},          {"ndvier", t.ndvier}};
 }
 
 std::filesystem::path classifierPath(const std::filesystem::path& path) {
   return std::filesystem::path(path.string() + ".classifier");
+}
+
+// scores (one row per entry of `rows`, the input index of each row) blended with the mean score
+// of the row's segment: (1 - f) * own + f * mean. Sums in double, serial: deterministic.
+void fuseSegmentScores(cv::Mat& scores, const std::vector<int>& rows, const StructureFeatures& f, double fusion) {
+  const int k = scores.cols;
+  std::vector<double> sum(static_cast<std::size_t>(f.segmentCount) * k, 0.0);
+  std::vector<int> count(static_cast<std::size_t>(f.segmentCount), 0);
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const int s = f.segment[static_cast<std::size_t>(rows[r])];
+    if (s < 0) continue;
+    ++count[static_cast<std::size_t>(s)];
+    const float* row = scores.ptr<float>(static_cast<int>(r));
+    for (int c = 0; c < k; ++c) sum[static_cast<std::size_t>(s) * k + c] += row[c];
+  }
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const int s = f.segment[static_cast<std::size_t>(rows[r])];
+    if (s < 0) continue;
+    float* row = scores.ptr<float>(static_cast<int>(r));
+    for (int c = 0; c < k; ++c)
+      row[c] = static_cast<float>((1 - fusion) * row[c] +
+                                  fusion * sum[static_cast<std::size_t>(s) * k + c] / count[static_cast<std::size_t>(s)]);
+  }
 }
 
 }  // namespace
@@ -40,6 +63,7 @@ void StructureClassifierParams::validate() const {
   features.validate();
   svm.validate();
   forest.validate();
+  if (!(segmentFusion >= 0 && segmentFusion <= 1)) throw Error("structure.segmentFusion", "must be in [0, 1]");
 }
 
 std::size_t StructureClassifierParams::samplesPerClass() const {
@@ -156,7 +180,12 @@ CloudClassification StructureClassifier::classifyFeatures(const StructureFeature
     if (f.usable[i]) rows.push_back(static_cast<int>(i));
   cv::Mat x(static_cast<int>(rows.size()), f.matrix.cols, CV_32F);
   for (std::size_t r = 0; r < rows.size(); ++r) f.matrix.row(rows[r]).copyTo(x.row(static_cast<int>(r)));
-  const std::vector<int> pred = rows.empty() ? std::vector<int>{} : m.predict(x);
+  std::vector<int> pred;
+  if (!rows.empty()) {
+    cv::Mat scores = m.predictScores(x);
+    if (params_.segmentFusion > 0) fuseSegmentScores(scores, rows, f, params_.segmentFusion);
+    pred = m.decide(scores);
+  }
   out.classOfPoint.assign(n, kUnclassified);
   for (std::size_t r = 0; r < rows.size(); ++r) out.classOfPoint[static_cast<std::size_t>(rows[r])] = pred[r];
   out.stageMs.emplace_back("classify", std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
@@ -181,6 +210,7 @@ void StructureClassifier::save(const std::filesystem::path& path) const {
                       {"training_samples", trainingSamples_},
                       {"max_samples_per_class", params_.samplesPerClass()},
                       {"seed", params_.seed},
+                      {"segment_fusion", params_.segmentFusion},
                       {"grouping", groupingToJson(grouping_)}};
   io::writeJsonAtomic(path, j);
 }
@@ -196,6 +226,7 @@ StructureClassifier StructureClassifier::load(const std::filesystem::path& path)
     classifierFile = j.at("classifier_file").get<std::string>();
     names = j.at("feature_names").get<std::vector<std::string>>();
     p.seed = j.at("seed").get<std::uint64_t>();
+    p.segmentFusion = j.value("segment_fusion", 0.0);  // absent in models from before the option
   } catch (const nlohmann::json::exception& e) {
     throw Error(path.string(), std::string("malformed structure model: ") + e.what());
   }

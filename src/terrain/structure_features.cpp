@@ -233,6 +233,100 @@ ColumnFeatures columnFeatures(const PointCloud& c, const std::vector<std::uint8_
   return out;
 }
 
+// Mean of the points in each cube of `size` metres; voxels numbered in order of their first point
+// (deterministic). voxelOf[i] = voxel of point i. Every input point must be usable.
+PointCloud voxelCentroids(const PointCloud& c, float size, std::vector<std::uint32_t>& voxelOf) {
+  const std::size_t n = c.size();
+  voxelOf.resize(n);
+  auto cellOf = [size](float v) { return static_cast<std::int64_t>(std::floor(v / size)) & 0x1FFFFF; };
+  std::unordered_map<std::int64_t, std::uint32_t> index;
+  index.reserve(n / 2 + 16);
+  std::vector<double> sx, sy, sz;
+  std::vector<std::uint32_t> count;
+  std::vector<float> ox, oy, oz;  // first point of the voxel: sums are centred on it
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t key = (cellOf(c.x[i]) << 42) | (cellOf(c.y[i]) << 21) | cellOf(c.z[i]);
+    auto [it, added] = index.emplace(key, static_cast<std::uint32_t>(count.size()));
+    if (added) {
+      sx.push_back(0);
+      sy.push_back(0);
+      sz.push_back(0);
+      count.push_back(0);
+      ox.push_back(c.x[i]);
+      oy.push_back(c.y[i]);
+      oz.push_back(c.z[i]);
+    }
+    const std::uint32_t v = it->second;
+    voxelOf[i] = v;
+    sx[v] += c.x[i] - ox[v];
+    sy[v] += c.y[i] - oy[v];
+    sz[v] += c.z[i] - oz[v];
+    ++count[v];
+  }
+  PointCloud out;
+  out.reserve(count.size());
+  for (std::size_t v = 0; v < count.size(); ++v)
+    out.push(ox[v] + static_cast<float>(sx[v] / count[v]), oy[v] + static_cast<float>(sy[v] / count[v]),
+             oz[v] + static_cast<float>(sz[v] / count[v]));
+  return out;
+}
+
+// Ground (lowest z) and top (highest z) over the (2 window + 1)^2 xy cells of `cell` metres around
+// each point's cell; NaN for unusable points.
+struct VerticalExtent {
+  std::vector<float> ground, top;
+};
+VerticalExtent verticalExtent(const PointCloud& cloud, const std::vector<std::uint8_t>& usable, float cell,
+                              int window) {
+  const std::size_t n = cloud.size();
+  VerticalExtent out{std::vector<float>(n, kNaN), std::vector<float>(n, kNaN)};
+  auto key = [cell](float v) { return static_cast<std::int64_t>(std::floor(v / cell)); };
+  auto pack = [](std::int64_t ix, std::int64_t iy) { return (ix << 32) ^ (iy & 0xFFFFFFFFLL); };
+  std::unordered_map<std::int64_t, std::pair<float, float>> cells;  // (min z, max z)
+  cells.reserve(n / 8 + 16);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!usable[i]) continue;
+    const std::int64_t k = pack(key(cloud.x[i]), key(cloud.y[i]));
+    auto it = cells.find(k);
+    if (it == cells.end()) cells.emplace(k, std::make_pair(cloud.z[i], cloud.z[i]));
+    else it->second = {std::min(it->second.first, cloud.z[i]), std::max(it->second.second, cloud.z[i])};
+  }
+  std::unordered_map<std::int64_t, std::pair<float, float>> around;
+  around.reserve(cells.size());
+  for (const auto& [k, v] : cells) {
+    (void)v;
+    const std::int64_t ix = k >> 32;
+    const std::int64_t iy = static_cast<std::int64_t>(static_cast<std::int32_t>(k & 0xFFFFFFFFLL));
+    float lo = std::numeric_limits<float>::infinity(), hi = -std::numeric_limits<float>::infinity();
+    for (std::int64_t dy = -window; dy <= window; ++dy)
+      for (std::int64_t dx = -window; dx <= window; ++dx) {
+        auto it = cells.find(pack(ix + dx, iy + dy));
+        if (it == cells.end()) continue;
+        lo = std::min(lo, it->second.first);
+        hi = std::max(hi, it->second.second);
+      }
+    around.emplace(k, std::make_pair(lo, hi));
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!usable[i]) continue;
+    const auto& e = around.at(pack(key(cloud.x[i]), key(cloud.y[i])));
+    out.ground[i] = e.first;
+    out.top[i] = e.second;
+  }
+  return out;
+}
+
+// Large-context eigen-features: the working points' centroids in cubes of `voxel` metres, features
+// at `radii` over those centroids, inherited by every working point of a coarse voxel.
+std::vector<features::EigenFeatureSet> contextFeatures(const PointCloud& work, float voxel,
+                                                       const std::vector<float>& radii, int minPoints,
+                                                       std::vector<std::uint32_t>& coarseOf) {
+  const PointCloud coarse = voxelCentroids(work, voxel, coarseOf);
+  features::GeometryOptions go;
+  go.withVectors = false;
+  return features::computeEigenFeaturesMultiScale(coarse, radii, minPoints, go);
+}
+
 }  // namespace
 
 void CloudSegmentationParams::validate() const {
@@ -254,6 +348,11 @@ void StructureFeatureParams::validate() const {
     throw Error("features.conditionalRadius", "must be > 0");
   if (!(groundCell > 0) || !std::isfinite(groundCell)) throw Error("features.groundCell", "must be > 0");
   if (groundWindow < 0 || groundWindow > 50) throw Error("features.groundWindow", "must be in 0..50");
+  if (!(voxelSize >= 0) || !std::isfinite(voxelSize)) throw Error("features.voxelSize", "must be finite and >= 0");
+  if (contextRadii.size() > 8) throw Error("features.contextRadii", "at most 8 radii");
+  for (float r : contextRadii)
+    if (!(r > 0) || !std::isfinite(r)) throw Error("features.contextRadii", "every radius must be > 0");
+  if (!(contextVoxel > 0) || !std::isfinite(contextVoxel)) throw Error("features.contextVoxel", "must be > 0");
   segmentation.validate();
 }
 
@@ -264,6 +363,12 @@ nlohmann::json StructureFeatureParams::toJson() const {
           {"ground_cell", groundCell},
           {"ground_window", groundWindow},
           {"ndvier", ndvier},
+          {"voxel_size", voxelSize},
+          {"context_radii", contextRadii},
+          {"context_voxel", contextVoxel},
+          {"neighbour_counts", neighbourCounts},
+          {"segment_shape", segmentShape},
+          {"height_context", heightContext},
           {"segmentation",
            {{"range_k", segmentation.rangeK},
             {"range_min_size", segmentation.rangeMinSize},
@@ -282,6 +387,13 @@ StructureFeatureParams StructureFeatureParams::fromJson(const nlohmann::json& j,
     p.groundCell = j.at("ground_cell").get<float>();
     p.groundWindow = j.at("ground_window").get<int>();
     p.ndvier = j.at("ndvier").get<bool>();
+    // Absent in models written before these options existed: their behaviour then.
+    p.voxelSize = j.value("voxel_size", 0.0f);
+    p.contextRadii = j.value("context_radii", std::vector<float>{});
+    p.contextVoxel = j.value("context_voxel", 0.4f);
+    p.neighbourCounts = j.value("neighbour_counts", true);
+    p.segmentShape = j.value("segment_shape", true);
+    p.heightContext = j.value("height_context", false);
     const auto& s = j.at("segmentation");
     p.segmentation.rangeK = s.at("range_k").get<double>();
     p.segmentation.rangeMinSize = s.at("range_min_size").get<int>();
@@ -300,12 +412,23 @@ std::vector<std::string> structureFeatureNames(const StructureFeatureParams& par
   std::vector<std::string> names;
   for (float r : params.radii) {
     const std::string t = radiusTag(r);
-    for (const char* base : {"lin_", "plan_", "scat_", "vert_", "dirz_", "logn_"}) names.push_back(base + t);
+    for (const char* base : {"lin_", "plan_", "scat_", "vert_", "dirz_"}) names.push_back(base + t);
+    if (params.neighbourCounts) names.push_back("logn_" + t);
   }
-  for (const char* n : {"cond_lin", "cond_plan", "cond_scat", "cond_vert", "cond_dirz", "seg_lin", "seg_plan",
-                        "seg_scat", "seg_vert", "seg_dirz", "seg_logsize", "seg_zext", "seg_ext", "seg_height",
-                        "height", "col_below", "col_above", "col_ext"})
-    names.emplace_back(n);
+  for (const char* n : {"cond_lin", "cond_plan", "cond_scat", "cond_vert", "cond_dirz"}) names.emplace_back(n);
+  if (params.segmentShape)
+    for (const char* n : {"seg_lin", "seg_plan", "seg_scat", "seg_vert", "seg_dirz", "seg_logsize", "seg_zext",
+                          "seg_ext", "seg_height"})
+      names.emplace_back(n);
+  for (const char* n : {"height", "col_below", "col_above", "col_ext"}) names.emplace_back(n);
+  for (float r : params.contextRadii) {
+    const std::string t = radiusTag(r);
+    for (const char* base : {"clin_", "cplan_", "cscat_", "cvert_", "cdirz_"}) names.push_back(base + t);
+  }
+  if (params.heightContext) {
+    names.emplace_back("top");
+    names.emplace_back("rel_height");
+  }
   if (params.ndvier) {
     names.emplace_back("ndvier");
     names.emplace_back("seg_ndvier");
@@ -327,37 +450,10 @@ std::vector<std::uint8_t> usablePoints(const PointCloud& cloud) {
 
 std::vector<float> heightAboveGround(const PointCloud& cloud, const std::vector<std::uint8_t>& usable,
                                      float cell, int window) {
-  const std::size_t n = cloud.size();
-  std::vector<float> h(n, kNaN);
-  auto key = [cell](float v) { return static_cast<std::int64_t>(std::floor(v / cell)); };
-  auto pack = [](std::int64_t ix, std::int64_t iy) { return (ix << 32) ^ (iy & 0xFFFFFFFFLL); };
-  std::unordered_map<std::int64_t, float> floor;
-  floor.reserve(n / 8 + 16);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!usable[i]) continue;
-    const std::int64_t k = pack(key(cloud.x[i]), key(cloud.y[i]));
-    auto it = floor.find(k);
-    if (it == floor.end()) floor.emplace(k, cloud.z[i]);
-    else it->second = std::min(it->second, cloud.z[i]);
-  }
-  std::unordered_map<std::int64_t, float> ground;
-  ground.reserve(floor.size());
-  for (const auto& [k, v] : floor) {
-    (void)v;
-    const std::int64_t ix = k >> 32;
-    const std::int64_t iy = static_cast<std::int64_t>(static_cast<std::int32_t>(k & 0xFFFFFFFFLL));
-    float g = std::numeric_limits<float>::infinity();
-    for (std::int64_t dy = -window; dy <= window; ++dy)
-      for (std::int64_t dx = -window; dx <= window; ++dx) {
-        auto it = floor.find(pack(ix + dx, iy + dy));
-        if (it != floor.end()) g = std::min(g, it->second);
-      }
-    ground.emplace(k, g);
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!usable[i]) continue;
-    h[i] = cloud.z[i] - ground.at(pack(key(cloud.x[i]), key(cloud.y[i])));
-  }
+  const VerticalExtent e = verticalExtent(cloud, usable, cell, window);
+  std::vector<float> h(cloud.size(), kNaN);
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if (usable[i]) h[i] = cloud.z[i] - e.ground[i];
   return h;
 }
 
@@ -375,24 +471,31 @@ StructureFeatures computeStructureFeatures(const PointCloud& cloud, const Struct
   auto t0 = Clock::now();
   out.usable = usablePoints(cloud);
   // Working cloud: organised scans keep their grid (unusable cells marked invalid); unorganised
-  // clouds are compacted to their usable points. `orig[w]` is the input index of working point w.
+  // clouds are compacted to their usable points, or to the centroids of their voxels.
+  // `workOf[i]` is the working point of input point i (for usable points).
   PointCloud work;
-  std::vector<std::uint32_t> orig;
+  std::vector<std::uint32_t> workOf(n, 0);
   if (organised) {
     work.x = cloud.x;
     work.y = cloud.y;
     work.z = cloud.z;
     work.grid = cloud.grid;
     work.valid = out.usable;
-    orig.resize(n);
-    for (std::size_t i = 0; i < n; ++i) orig[i] = static_cast<std::uint32_t>(i);
+    for (std::size_t i = 0; i < n; ++i) workOf[i] = static_cast<std::uint32_t>(i);
   } else {
+    PointCloud compact;
     for (std::size_t i = 0; i < n; ++i) {
       if (!out.usable[i]) continue;
-      work.x.push_back(cloud.x[i]);
-      work.y.push_back(cloud.y[i]);
-      work.z.push_back(cloud.z[i]);
-      orig.push_back(static_cast<std::uint32_t>(i));
+      workOf[i] = static_cast<std::uint32_t>(compact.size());
+      compact.push(cloud.x[i], cloud.y[i], cloud.z[i]);
+    }
+    if (params.voxelSize > 0) {
+      std::vector<std::uint32_t> voxelOf;
+      work = voxelCentroids(compact, params.voxelSize, voxelOf);
+      for (std::size_t i = 0; i < n; ++i)
+        if (out.usable[i]) workOf[i] = voxelOf[workOf[i]];
+    } else {
+      work = std::move(compact);
     }
   }
   const std::size_t m = work.size();
@@ -425,14 +528,25 @@ StructureFeatures computeStructureFeatures(const PointCloud& cloud, const Struct
   out.times.conditional = msSince(t0);
 
   t0 = Clock::now();
-  const std::vector<float> height = m ? heightAboveGround(work, workUsable, params.groundCell, params.groundWindow)
-                                      : std::vector<float>{};
+  const VerticalExtent extent =
+      m ? verticalExtent(work, workUsable, params.groundCell, params.groundWindow) : VerticalExtent{};
+  std::vector<float> height(m, kNaN);
+  for (std::size_t w = 0; w < m; ++w)
+    if (workUsable[w]) height[w] = work.z[w] - extent.ground[w];
   const ColumnFeatures column = m ? columnFeatures(work, workUsable, height, 0.5f, 0.25f) : ColumnFeatures{};
   out.times.ground = msSince(t0);
 
   t0 = Clock::now();
   const std::vector<SegmentStats> stats = m ? segmentStatistics(work, seg, segCount, height) : std::vector<SegmentStats>{};
   out.times.segmentStats = msSince(t0);
+
+  t0 = Clock::now();
+  std::vector<std::uint32_t> coarseOf;
+  const std::vector<features::EigenFeatureSet> context =
+      m && !params.contextRadii.empty()
+          ? contextFeatures(work, params.contextVoxel, params.contextRadii, params.minPoints, coarseOf)
+          : std::vector<features::EigenFeatureSet>{};
+  out.times.context = msSince(t0);
 
   features::NdvierResult nd;
   if (params.ndvier && m) {
@@ -446,11 +560,11 @@ StructureFeatures computeStructureFeatures(const PointCloud& cloud, const Struct
   out.segment.assign(n, -1);
   out.segmentCount = segCount;
   const SegmentStats none{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
-  cv::parallel_for_(cv::Range(0, static_cast<int>(m)), [&](const cv::Range& rg) {
-    for (int w = rg.start; w < rg.end; ++w) {
-      const std::size_t i = orig[static_cast<std::size_t>(w)];
-      if (!out.usable[i]) continue;
-      float* row = out.matrix.ptr<float>(static_cast<int>(i));
+  cv::parallel_for_(cv::Range(0, static_cast<int>(n)), [&](const cv::Range& rg) {
+    for (int i = rg.start; i < rg.end; ++i) {
+      if (!out.usable[static_cast<std::size_t>(i)]) continue;
+      const std::size_t w = workOf[static_cast<std::size_t>(i)];
+      float* row = out.matrix.ptr<float>(i);
       int col = 0;
       for (const auto& s : scales) {
         row[col++] = s.linearity[w];
@@ -458,7 +572,7 @@ StructureFeatures computeStructureFeatures(const PointCloud& cloud, const Struct
         row[col++] = s.scattering[w];
         row[col++] = s.verticality[w];
         row[col++] = s.directionZ[w];
-        row[col++] = std::log10(static_cast<float>(std::max(1, s.neighbours[w])));
+        if (params.neighbourCounts) row[col++] = std::log10(static_cast<float>(std::max(1, s.neighbours[w])));
       }
       row[col++] = cond.linearity[w];
       row[col++] = cond.planarity[w];
@@ -467,17 +581,31 @@ StructureFeatures computeStructureFeatures(const PointCloud& cloud, const Struct
       row[col++] = cond.directionZ[w];
       const int sid = seg[w];
       const SegmentStats& st = sid >= 0 ? stats[static_cast<std::size_t>(sid)] : none;
-      for (float v : {st.lin, st.plan, st.scat, st.vert, st.dirz, st.logsize, st.zext, st.ext, st.height})
-        row[col++] = v;
+      if (params.segmentShape)
+        for (float v : {st.lin, st.plan, st.scat, st.vert, st.dirz, st.logsize, st.zext, st.ext, st.height})
+          row[col++] = v;
       row[col++] = height[w];
       row[col++] = column.below[w];
       row[col++] = column.above[w];
       row[col++] = column.extent[w];
+      for (const auto& s : context) {
+        const std::size_t cw = coarseOf[w];
+        row[col++] = s.linearity[cw];
+        row[col++] = s.planarity[cw];
+        row[col++] = s.scattering[cw];
+        row[col++] = s.verticality[cw];
+        row[col++] = s.directionZ[cw];
+      }
+      if (params.heightContext) {
+        const float top = extent.top[w] - work.z[w];
+        row[col++] = top;
+        row[col++] = height[w] + top > 0 ? height[w] / (height[w] + top) : 0.0f;
+      }
       if (params.ndvier) {
         row[col++] = nd.perPoint[w];
         row[col++] = sid >= 0 ? nd.perSegmentMean[static_cast<std::size_t>(sid)] : kNaN;
       }
-      out.segment[i] = sid;
+      out.segment[static_cast<std::size_t>(i)] = sid;
     }
   });
   out.times.prepare += msSince(t0);

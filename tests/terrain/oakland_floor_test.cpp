@@ -51,8 +51,8 @@ TEST(OaklandStructure, BeatsLalondeOnHeldOutFilesForThreeAndFiveClasses) {
   SYLVA_REQUIRE_DATA("oakland");
   const Split& s = oakland();
   StructureClassifierParams p;
-  p.maxSamplesPerClass = 10000;  // smaller than the CLI default to keep the test short
-  p.forest.trees = 50;
+  p.maxSamplesPerClass = 10000;
+  p.forest.trees = 50;  // half the CLI default, to keep the test short
   std::vector<StructureFeatures> trainF, testF;
   for (const auto& c : s.train) trainF.push_back(computeStructureFeatures(c, p.features));
   for (const auto& c : s.test) testF.push_back(computeStructureFeatures(c, p.features));
@@ -80,13 +80,20 @@ TEST(OaklandStructure, BeatsLalondeOnHeldOutFilesForThreeAndFiveClasses) {
     print((std::string(name) + " lalonde").c_str(), b);
     EXPECT_GT(a.balancedAccuracy(), b.balancedAccuracy());
     // Floors from the dissertation's own Table 8.1 (other data, 3 classes): mean recall
-    // (58.2 + 68.8 + 85.1) / 3 = 70.7 %, lowest per-class recall 58.2 %. The targets
-    // (0.93 / 0.91) are not reached yet (docs/benchmarks.md "## terrain").
+    // (58.2 + 68.8 + 85.1) / 3 = 70.7 %, lowest per-class recall 58.2 %.
     EXPECT_GE(a.balancedAccuracy(), 0.707);
+    // The targets (3 classes >= 0.93, 5 classes >= 0.91) less a 0.03 margin for this
+    // test's smaller forest (50 trees) and seed-to-seed spread.
+    EXPECT_GE(a.balancedAccuracy(), g.classes.size() == 3 ? 0.93 - 0.03 : 0.91 - 0.03);
     if (g.classes.size() == 3) {
       for (int k = 0; k < 3; ++k) {
         EXPECT_GE(a.recall(k), 0.582) << g.classes[static_cast<std::size_t>(k)].name;
       }
+    } else {
+      // Honest small-class precision: at least the plain eigen-feature forest's wire
+      // precision (0.33), i.e. recall is not bought with a flood of false wires.
+      ASSERT_EQ(g.classes[1].name, "wire");
+      EXPECT_GE(a.precision(1), 0.33);
     }
   }
 }

@@ -2,10 +2,13 @@
 // surface, vertical pole = linear, random blob = scatter; model files; error paths.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <random>
+
+#include <nlohmann/json.hpp>
 
 #include "sylva/core/error.hpp"
 #include "sylva/eval/multiclass_metrics.hpp"
@@ -105,6 +108,103 @@ TEST(TerrainFeatures, NoReturnPointsGetNoFeaturesAndNamesMatchColumns) {
   EXPECT_LT(f.matrix.at<float>(60 * 120 + 60, vert), 0.05f);
   p.ndvier = true;
   EXPECT_THROW(computeStructureFeatures(c, p), Error);  // NDVIER needs an organised scan
+}
+
+// Bitwise row equality with NaN == NaN.
+bool sameRow(const cv::Mat& a, int ra, const cv::Mat& b, int rb) {
+  for (int c = 0; c < a.cols; ++c) {
+    const float x = a.at<float>(ra, c), y = b.at<float>(rb, c);
+    if (!(x == y || (std::isnan(x) && std::isnan(y)))) return false;
+  }
+  return true;
+}
+
+TEST(TerrainFeatures, VoxelFeaturesDoNotDependOnPointDensity) {
+  // Every point twice: a voxel's centroid is unchanged, so every feature must be too (without
+  // voxels the radius neighbourhoods double and the density columns change).
+  const PointCloud once = syntheticScene(1);
+  PointCloud twice = once;
+  for (std::size_t i = 0; i < once.size(); ++i) {
+    twice.push(once.x[i], once.y[i], once.z[i]);
+    twice.labels.push_back(once.labels[i]);
+  }
+  StructureFeatureParams p;
+  ASSERT_GT(p.voxelSize, 0.0f);
+  p.neighbourCounts = true;  // the density-dependent columns too
+  const StructureFeatures a = computeStructureFeatures(once, p), b = computeStructureFeatures(twice, p);
+  ASSERT_EQ(a.names, b.names);
+  const int n = static_cast<int>(once.size());
+  for (int i = 0; i < n; ++i) {
+    ASSERT_TRUE(sameRow(a.matrix, i, b.matrix, i)) << "point " << i;
+    ASSERT_TRUE(sameRow(b.matrix, i, b.matrix, i + n)) << "copy of point " << i;
+  }
+  p.voxelSize = 0.0f;
+  const StructureFeatures c = computeStructureFeatures(once, p), d = computeStructureFeatures(twice, p);
+  const int logn = static_cast<int>(std::find(c.names.begin(), c.names.end(), "logn_0.4") - c.names.begin());
+  ASSERT_LT(logn, c.matrix.cols);
+  EXPECT_NEAR(d.matrix.at<float>(60 * 120 + 60, logn) - c.matrix.at<float>(60 * 120 + 60, logn),
+              std::log10(2.0f), 1e-5);
+}
+
+TEST(TerrainFeatures, OptionalColumnsAndParameterFiles) {
+  StructureFeatureParams p;
+  p.contextRadii = {2.4f};
+  p.heightContext = true;
+  const StructureFeatures f = computeStructureFeatures(syntheticScene(1), p);
+  ASSERT_EQ(f.names, structureFeatureNames(p));
+  ASSERT_EQ(f.matrix.cols, static_cast<int>(f.names.size()));
+  const auto col = [&](const char* name) {
+    return static_cast<int>(std::find(f.names.begin(), f.names.end(), name) - f.names.begin());
+  };
+  ASSERT_LT(col("clin_2.4"), f.matrix.cols);
+  ASSERT_LT(col("rel_height"), f.matrix.cols);
+  EXPECT_EQ(col("logn_0.4"), f.matrix.cols);  // off by default
+  EXPECT_EQ(col("seg_lin"), f.matrix.cols);
+  for (int r = 0; r < f.matrix.rows; ++r) {
+    const float rel = f.matrix.at<float>(r, col("rel_height")), top = f.matrix.at<float>(r, col("top"));
+    ASSERT_GE(rel, 0.0f);
+    ASSERT_LE(rel, 1.0f);
+    ASSERT_GE(top, 0.0f);
+  }
+  // The ground grid: planar, horizontal at the context scale, at the bottom of its extent.
+  EXPECT_GT(f.matrix.at<float>(60 * 120 + 60, col("cplan_2.4")), 0.9f);
+  EXPECT_LT(f.matrix.at<float>(60 * 120 + 60, col("rel_height")), 0.05f);
+
+  const StructureFeatureParams back = StructureFeatureParams::fromJson(p.toJson(), "test");
+  EXPECT_EQ(structureFeatureNames(back), structureFeatureNames(p));
+  EXPECT_EQ(back.voxelSize, p.voxelSize);
+  // A model file from before these options: its columns and its (unvoxelised) behaviour.
+  nlohmann::json old = p.toJson();
+  for (const char* k : {"voxel_size", "context_radii", "context_voxel", "neighbour_counts", "segment_shape",
+                        "height_context"})
+    old.erase(k);
+  const StructureFeatureParams legacy = StructureFeatureParams::fromJson(old, "test");
+  EXPECT_EQ(legacy.voxelSize, 0.0f);
+  EXPECT_EQ(structureFeatureNames(legacy).size(), 36u);
+  p.voxelSize = -1.0f;
+  EXPECT_THROW(p.validate(), Error);
+}
+
+TEST(StructureClassifier, FullSegmentFusionGivesOneClassPerSegment) {
+  const io::LabelGrouping g = io::builtinGrouping("oakland-structure");
+  StructureClassifierParams p;
+  p.forest.trees = 20;
+  p.segmentFusion = 1.0;
+  StructureClassifier sc(p);
+  const PointCloud train = syntheticScene(1), test = syntheticScene(2);
+  sc.train({train}, g);
+  const StructureFeatures f = computeStructureFeatures(test, p.features);
+  const CloudClassification r = sc.classifyFeatures(f);
+  std::vector<int> classOfSegment(static_cast<std::size_t>(f.segmentCount), -2);
+  for (std::size_t i = 0; i < test.size(); ++i) {
+    const int s = f.segment[i];
+    if (s < 0) continue;
+    int& c = classOfSegment[static_cast<std::size_t>(s)];
+    if (c == -2) c = r.classOfPoint[i];
+    ASSERT_EQ(c, r.classOfPoint[i]) << "segment " << s;
+  }
+  p.segmentFusion = 1.5;
+  EXPECT_THROW(p.validate(), Error);
 }
 
 TEST(StructureClassifier, SeparatesSyntheticClassesAndRoundTripsThroughFiles) {

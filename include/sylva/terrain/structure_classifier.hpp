@@ -10,7 +10,9 @@
 //   points per class are drawn over all clouds together (cloud_model.hpp; the forest default
 //   draws 10000, the SVM 4000 — libsvm training is superlinear), and the ml classifier is fitted.
 //   Every class of the grouping needs at least one training point (else sylva::Error naming it).
-// - classify(cloud): per-point class (cloud_model.hpp), stage timings. The cloud must be of the
+// - classify(cloud): per-point class (cloud_model.hpp), stage timings. With segmentFusion f > 0
+//   the classifier's per-point scores are blended with the mean score over the point's graph
+//   segment (points without a segment keep their own) before the decision rule. The cloud must be of the
 //   same kind the feature parameters were trained for (an NDVIER model needs an organised scan).
 // - save(path): the JSON model document at `path` (parameters, grouping, classes, feature names)
 //   and the ml classifier at path + ".classifier" (+ its own ".json" sidecar, ml/classifier.hpp);
@@ -44,6 +46,10 @@ struct StructureClassifierParams {
   ml::SvmParams svm;        // defaults: RBF, C = 75, eps = 0.01 (§8.2.3)
   ml::ForestParams forest;  // defaults: 100 trees, depth 20
   std::size_t maxSamplesPerClass = 0;  // 0 = the learner's default (forest 10000, SVM 4000)
+  // Segment vote fusion at classification: scores' = (1 - f) * own + f * (mean score of the
+  // point's segment), then the decision rule. 0 = off (per-point decisions). 0.3 chosen by
+  // cross-validation by file on the Oakland train half (docs/benchmarks.md "## terrain").
+  double segmentFusion = 0.3;
   std::uint64_t seed = 1;
   void validate() const;  // throws sylva::Error("structure.<field>", ...)
   std::size_t samplesPerClass() const;

@@ -31,6 +31,16 @@
 //       slab and the point's (1 for poles, trunks and walls, ~0 for wires), of the 8 slabs above
 //       the point, and the column's z extent (m)
 //     ndvier, seg_ndvier: eq. 8.3 per point and its segment mean (only with `ndvier`, organised)
+//   Optional groups (flags above): logn_r only with neighbourCounts; seg_* only with
+//   segmentShape; with contextRadii, per context radius R: clin_R, cplan_R, cscat_R, cvert_R,
+//   cdirz_R (eigen-features over the contextVoxel centroids); with heightContext: top (m) = the
+//   highest z in the (2 groundWindow + 1)^2 ground cells around the point minus z, rel_height =
+//   height / (height + top) in [0, 1] (the point's place in its local vertical extent).
+//   Column order: per-radius groups, cond_*, seg_*, height, col_*, context, height context, ndvier.
+// - Voxels (voxelSize > 0, unorganised): cubes aligned to multiples of voxelSize; a voxel's
+//   representative is the mean of its usable points; voxels are numbered in order of their first
+//   point, so results are deterministic. Segments are then segments of voxels (segment[i] = the
+//   segment of point i's voxel) and graphMinSize counts voxels.
 // - Local ground: the xy plane is cut into square cells of `groundCell` metres; a cell's floor is
 //   the lowest z among its points; the ground under a point is the lowest floor in the
 //   (2 groundWindow + 1)^2 cells around its cell (so a cell fully covered by a canopy or a facade
@@ -72,6 +82,19 @@ struct StructureFeatureParams {
   float groundCell = 1.0f;  // metres
   int groundWindow = 3;     // cells each side
   bool ndvier = false;      // organised clouds only (throws otherwise)
+  // Density normalisation (unorganised clouds only; organised scans keep their grid): every
+  // feature is computed on the centroids of the usable points in cubes of voxelSize metres, and
+  // each point takes its voxel's row. 0 = off (features on the points themselves, the behaviour
+  // before session 3).
+  float voxelSize = 0.1f;
+  // Large-context scales: eigen-features at these radii over the centroids of a coarser voxel
+  // grid (contextVoxel metres, built from the working points), inherited by every working point
+  // of a coarse voxel. Empty = none.
+  std::vector<float> contextRadii;
+  float contextVoxel = 0.4f;
+  bool neighbourCounts = false;  // logn_r columns (density-dependent; off: they hurt across files)
+  bool segmentShape = false;     // seg_* columns (whole-segment statistics; off: they cost recall)
+  bool heightContext = false;   // top, rel_height columns (below)
   void validate() const;    // throws sylva::Error("features.<field>", ...)
 
   nlohmann::json toJson() const;
@@ -83,8 +106,10 @@ std::vector<std::string> structureFeatureNames(const StructureFeatureParams& par
 // Milliseconds per stage of one computeStructureFeatures call (wall clock).
 struct StageTimes {
   double prepare = 0, eigen = 0, segmentation = 0, conditional = 0, segmentStats = 0, ground = 0,
-         ndvier = 0;
-  double total() const { return prepare + eigen + segmentation + conditional + segmentStats + ground + ndvier; }
+         context = 0, ndvier = 0;
+  double total() const {
+    return prepare + eigen + segmentation + conditional + segmentStats + ground + context + ndvier;
+  }
 };
 
 struct StructureFeatures {
