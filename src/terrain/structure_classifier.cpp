@@ -174,15 +174,30 @@ CloudClassification StructureClassifier::classifyFeatures(const StructureFeature
   out.stageMs = featureStages(f.times);
   const auto t0 = Clock::now();
   const std::size_t n = f.usable.size();
-  std::vector<int> rows;
+  // Rows are scored once per representative (points of one voxel share a row), then expanded.
+  std::vector<int> rows, unique, slotOfRow;
   rows.reserve(n);
-  for (std::size_t i = 0; i < n; ++i)
-    if (f.usable[i]) rows.push_back(static_cast<int>(i));
-  cv::Mat x(static_cast<int>(rows.size()), f.matrix.cols, CV_32F);
-  for (std::size_t r = 0; r < rows.size(); ++r) f.matrix.row(rows[r]).copyTo(x.row(static_cast<int>(r)));
+  std::vector<int> slot(n, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!f.usable[i]) continue;
+    const std::size_t rep = f.representative.size() == n && f.representative[i] >= 0
+                                ? static_cast<std::size_t>(f.representative[i])
+                                : i;
+    if (slot[rep] < 0) {
+      slot[rep] = static_cast<int>(unique.size());
+      unique.push_back(static_cast<int>(rep));
+    }
+    rows.push_back(static_cast<int>(i));
+    slotOfRow.push_back(slot[rep]);
+  }
   std::vector<int> pred;
   if (!rows.empty()) {
-    cv::Mat scores = m.predictScores(x);
+    cv::Mat x(static_cast<int>(unique.size()), f.matrix.cols, CV_32F);
+    for (std::size_t r = 0; r < unique.size(); ++r) f.matrix.row(unique[r]).copyTo(x.row(static_cast<int>(r)));
+    const cv::Mat uniqueScores = m.predictScores(x);
+    cv::Mat scores(static_cast<int>(rows.size()), uniqueScores.cols, CV_32F);
+    for (std::size_t r = 0; r < rows.size(); ++r)
+      uniqueScores.row(slotOfRow[r]).copyTo(scores.row(static_cast<int>(r)));
     if (params_.segmentFusion > 0) fuseSegmentScores(scores, rows, f, params_.segmentFusion);
     pred = m.decide(scores);
   }

@@ -556,6 +556,16 @@ StructureFeatures computeStructureFeatures(const PointCloud& cloud, const Struct
   }
 
   t0 = Clock::now();
+  out.representative.assign(n, -1);
+  {
+    std::vector<std::int32_t> firstOfWork(m, -1);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!out.usable[i]) continue;
+      std::int32_t& f = firstOfWork[workOf[i]];
+      if (f < 0) f = static_cast<std::int32_t>(i);
+      out.representative[i] = f;
+    }
+  }
   out.matrix = cv::Mat(static_cast<int>(n), dims, CV_32F, cv::Scalar(kNaN));
   out.segment.assign(n, -1);
   out.segmentCount = segCount;

@@ -117,6 +117,9 @@ struct StructureFeatures {
   std::vector<std::string> names;     // D names
   std::vector<std::uint8_t> usable;   // per point: 1 = a row with features
   std::vector<std::int32_t> segment;  // per point: segment id or -1
+  // per point: the first input point with the same working point (its voxel's first point with
+  // voxelSize > 0, else the point itself), so identical rows need classifying once; -1 = unusable
+  std::vector<std::int32_t> representative;
   int segmentCount = 0;
   StageTimes times;
 };
