@@ -10,10 +10,12 @@
 //   points per class are drawn over all clouds together (cloud_model.hpp; the forest default
 //   draws 10000, the SVM 4000 — libsvm training is superlinear), and the ml classifier is fitted.
 //   Every class of the grouping needs at least one training point (else sylva::Error naming it).
-// - classify(cloud): per-point class (cloud_model.hpp), stage timings. With segmentFusion f > 0
-//   the classifier's per-point scores are blended with the mean score over the point's graph
-//   segment (points without a segment keep their own) before the decision rule. The cloud must be of the
-//   same kind the feature parameters were trained for (an NDVIER model needs an organised scan).
+// - classify(cloud): per-point class (cloud_model.hpp), stage timings. Rows are scored once per
+//   StructureFeatures::representative (the points of one voxel share a row). With segmentFusion
+//   f > 0 the per-point scores are blended with the mean score over the point's graph segment
+//   (points without a segment keep their own) before the decision rule. The cloud must be of
+//   the same kind the feature parameters were trained for (an NDVIER model needs an organised
+//   scan).
 // - save(path): the JSON model document at `path` (parameters, grouping, classes, feature names)
 //   and the ml classifier at path + ".classifier" (+ its own ".json" sidecar, ml/classifier.hpp);
 //   load(path) reads both and checks the feature names agree. Errors: sylva::Error(path, ...).

@@ -39,8 +39,9 @@
 //   Column order: per-radius groups, cond_*, seg_*, height, col_*, context, height context, ndvier.
 // - Voxels (voxelSize > 0, unorganised): cubes aligned to multiples of voxelSize; a voxel's
 //   representative is the mean of its usable points; voxels are numbered in order of their first
-//   point, so results are deterministic. Segments are then segments of voxels (segment[i] = the
-//   segment of point i's voxel) and graphMinSize counts voxels.
+//   point, so results are deterministic. Every feature (height included) is that of the voxel's
+//   centroid; segments are segments of voxels (segment[i] = the segment of point i's voxel) and
+//   graphMinSize counts voxels. Complexity then O(voxels * voxel density * r_max^3).
 // - Local ground: the xy plane is cut into square cells of `groundCell` metres; a cell's floor is
 //   the lowest z among its points; the ground under a point is the lowest floor in the
 //   (2 groundWindow + 1)^2 cells around its cell (so a cell fully covered by a canopy or a facade
@@ -94,8 +95,8 @@ struct StructureFeatureParams {
   float contextVoxel = 0.4f;
   bool neighbourCounts = false;  // logn_r columns (density-dependent; off: they hurt across files)
   bool segmentShape = false;     // seg_* columns (whole-segment statistics; off: they cost recall)
-  bool heightContext = false;   // top, rel_height columns (below)
-  void validate() const;    // throws sylva::Error("features.<field>", ...)
+  bool heightContext = false;    // top, rel_height columns (below)
+  void validate() const;         // throws sylva::Error("features.<field>", ...)
 
   nlohmann::json toJson() const;
   static StructureFeatureParams fromJson(const nlohmann::json& j, const std::string& subject);
