@@ -19,11 +19,34 @@ using Clock = std::chrono::steady_clock;
 std::vector<std::pair<std::string, double>> featureStages(const StageTimes& t) {
   return {{"prepare", t.prepare},          {"eigen_multiscale", t.eigen}, {"segmentation", t.segmentation},
           {"conditional", t.conditional},  {"ground", t.ground},          {"segment_stats", t.segmentStats},
-          {"ndvier", t.ndvier}};
+          {"context", t.context},          {"ndvier", t.ndvier}};
 }
 
 std::filesystem::path classifierPath(const std::filesystem::path& path) {
   return std::filesystem::path(path.string() + ".classifier");
+}
+
+// scores (one row per entry of `rows`, the input index of each row) blended with the mean score
+// of the row's segment: (1 - f) * own + f * mean. Sums in double, serial: deterministic.
+void fuseSegmentScores(cv::Mat& scores, const std::vector<int>& rows, const StructureFeatures& f, double fusion) {
+  const int k = scores.cols;
+  std::vector<double> sum(static_cast<std::size_t>(f.segmentCount) * k, 0.0);
+  std::vector<int> count(static_cast<std::size_t>(f.segmentCount), 0);
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const int s = f.segment[static_cast<std::size_t>(rows[r])];
+    if (s < 0) continue;
+    ++count[static_cast<std::size_t>(s)];
+    const float* row = scores.ptr<float>(static_cast<int>(r));
+    for (int c = 0; c < k; ++c) sum[static_cast<std::size_t>(s) * k + c] += row[c];
+  }
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const int s = f.segment[static_cast<std::size_t>(rows[r])];
+    if (s < 0) continue;
+    float* row = scores.ptr<float>(static_cast<int>(r));
+    for (int c = 0; c < k; ++c)
+      row[c] = static_cast<float>((1 - fusion) * row[c] +
+                                  fusion * sum[static_cast<std::size_t>(s) * k + c] / count[static_cast<std::size_t>(s)]);
+  }
 }
 
 }  // namespace
@@ -42,6 +65,7 @@ void StructureClassifierParams::validate() const {
   features.validate();
   svm.validate();
   forest.validate();
+  if (!(segmentFusion >= 0 && segmentFusion <= 1)) throw Error("structure.segmentFusion", "must be in [0, 1]");
 }
 
 std::size_t StructureClassifierParams::samplesPerClass() const {
@@ -159,23 +183,45 @@ CloudClassification StructureClassifier::classifyFeatures(const StructureFeature
   out.stageMs = featureStages(f.times);
   const auto t0 = Clock::now();
   const std::size_t n = f.usable.size();
-  std::vector<int> rows;
+  // Rows are scored once per representative (points of one voxel share a row), then expanded.
+  std::vector<int> rows, unique, slotOfRow;
   rows.reserve(n);
-  for (std::size_t i = 0; i < n; ++i)
-    if (f.usable[i]) rows.push_back(static_cast<int>(i));
-  // Blocks of rows: the per-call buffers (copied rows, scaled doubles, votes) stay a few MB and
-  // are reused, instead of N x D copies of fresh memory (page faults dominate on a shared VM).
-  constexpr std::size_t kBlock = 8192;
-  const std::size_t rowBytes = static_cast<std::size_t>(f.matrix.cols) * sizeof(float);
-  std::vector<int> pred(rows.size());
-  cv::Mat x;
-  for (std::size_t b0 = 0; b0 < rows.size(); b0 += kBlock) {
-    const std::size_t nb = std::min(kBlock, rows.size() - b0);
-    x.create(static_cast<int>(nb), f.matrix.cols, CV_32F);
-    for (std::size_t r = 0; r < nb; ++r)
-      std::memcpy(x.ptr<float>(static_cast<int>(r)), f.matrix.ptr<float>(rows[b0 + r]), rowBytes);
-    const std::vector<int> p = m.predict(x);
-    std::copy(p.begin(), p.end(), pred.begin() + static_cast<std::ptrdiff_t>(b0));
+  std::vector<int> slot(n, -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!f.usable[i]) continue;
+    const std::size_t rep = f.representative.size() == n && f.representative[i] >= 0
+                                ? static_cast<std::size_t>(f.representative[i])
+                                : i;
+    if (slot[rep] < 0) {
+      slot[rep] = static_cast<int>(unique.size());
+      unique.push_back(static_cast<int>(rep));
+    }
+    rows.push_back(static_cast<int>(i));
+    slotOfRow.push_back(slot[rep]);
+  }
+  std::vector<int> pred;
+  if (!rows.empty()) {
+    // Blocks of representatives: the per-call buffers (copied rows, scaled doubles, votes) stay a
+    // few MB and are reused, instead of N x D copies of fresh memory (page faults dominate on a
+    // shared VM).
+    constexpr std::size_t kBlock = 8192;
+    const std::size_t rowBytes = static_cast<std::size_t>(f.matrix.cols) * sizeof(float);
+    const int classes = static_cast<int>(m.classCount());
+    cv::Mat uniqueScores(static_cast<int>(unique.size()), classes, CV_32F);
+    cv::Mat x;
+    for (std::size_t b0 = 0; b0 < unique.size(); b0 += kBlock) {
+      const std::size_t nb = std::min(kBlock, unique.size() - b0);
+      x.create(static_cast<int>(nb), f.matrix.cols, CV_32F);
+      for (std::size_t r = 0; r < nb; ++r)
+        std::memcpy(x.ptr<float>(static_cast<int>(r)), f.matrix.ptr<float>(unique[b0 + r]), rowBytes);
+      m.predictScores(x).copyTo(uniqueScores.rowRange(static_cast<int>(b0), static_cast<int>(b0 + nb)));
+    }
+    const std::size_t scoreBytes = static_cast<std::size_t>(classes) * sizeof(float);
+    cv::Mat scores(static_cast<int>(rows.size()), classes, CV_32F);
+    for (std::size_t r = 0; r < rows.size(); ++r)
+      std::memcpy(scores.ptr<float>(static_cast<int>(r)), uniqueScores.ptr<float>(slotOfRow[r]), scoreBytes);
+    if (params_.segmentFusion > 0) fuseSegmentScores(scores, rows, f, params_.segmentFusion);
+    pred = m.decide(scores);
   }
   out.classOfPoint.assign(n, kUnclassified);
   for (std::size_t r = 0; r < rows.size(); ++r) out.classOfPoint[static_cast<std::size_t>(rows[r])] = pred[r];
@@ -201,6 +247,7 @@ void StructureClassifier::save(const std::filesystem::path& path) const {
                       {"training_samples", trainingSamples_},
                       {"max_samples_per_class", params_.samplesPerClass()},
                       {"seed", params_.seed},
+                      {"segment_fusion", params_.segmentFusion},
                       {"grouping", groupingToJson(grouping_)}};
   io::writeJsonAtomic(path, j);
 }
@@ -216,6 +263,7 @@ StructureClassifier StructureClassifier::load(const std::filesystem::path& path)
     classifierFile = j.at("classifier_file").get<std::string>();
     names = j.at("feature_names").get<std::vector<std::string>>();
     p.seed = j.at("seed").get<std::uint64_t>();
+    p.segmentFusion = j.value("segment_fusion", 0.0);  // absent in models from before the option
   } catch (const nlohmann::json::exception& e) {
     throw Error(path.string(), std::string("malformed structure model: ") + e.what());
   }

@@ -42,6 +42,17 @@
 //     seg_*, height, col_below, col_above, col_ext: as above
 //     range (m): distance from the sensor (the window's metric size grows with it)
 //     ndvier, seg_ndvier: as above (with `ndvier`)
+//   Optional groups (flags above): logn_r only with neighbourCounts; seg_* only with
+//   segmentShape; with contextRadii, per context radius R: clin_R, cplan_R, cscat_R, cvert_R,
+//   cdirz_R (eigen-features over the contextVoxel centroids); with heightContext: top (m) = the
+//   highest z in the (2 groundWindow + 1)^2 ground cells around the point minus z, rel_height =
+//   height / (height + top) in [0, 1] (the point's place in its local vertical extent).
+//   Column order: per-radius groups, cond_*, seg_*, height, col_*, context, height context, ndvier.
+// - Voxels (voxelSize > 0, unorganised): cubes aligned to multiples of voxelSize; a voxel's
+//   representative is the mean of its usable points; voxels are numbered in order of their first
+//   point, so results are deterministic. Every feature (height included) is that of the voxel's
+//   centroid; segments are segments of voxels (segment[i] = the segment of point i's voxel) and
+//   graphMinSize counts voxels. Complexity then O(voxels * voxel density * r_max^3).
 // - Local ground: the xy plane is cut into square cells of `groundCell` metres; a cell's floor is
 //   the lowest z among its points; the ground under a point is the lowest floor in the
 //   (2 groundWindow + 1)^2 cells around its cell (so a cell fully covered by a canopy or a facade
@@ -100,7 +111,20 @@ struct StructureFeatureParams {
   float groundCell = 1.0f;  // metres
   int groundWindow = 3;     // cells each side
   bool ndvier = false;      // organised clouds only (throws otherwise)
-  void validate() const;    // throws sylva::Error("features.<field>", ...)
+  // Density normalisation (unorganised clouds only; organised scans keep their grid): every
+  // feature is computed on the centroids of the usable points in cubes of voxelSize metres, and
+  // each point takes its voxel's row. 0 = off (features on the points themselves, the behaviour
+  // before session 3).
+  float voxelSize = 0.1f;
+  // Large-context scales: eigen-features at these radii over the centroids of a coarser voxel
+  // grid (contextVoxel metres, built from the working points), inherited by every working point
+  // of a coarse voxel. Empty = none.
+  std::vector<float> contextRadii;
+  float contextVoxel = 0.4f;
+  bool neighbourCounts = false;  // logn_r columns (density-dependent; off: they hurt across files)
+  bool segmentShape = false;     // seg_* columns (whole-segment statistics; off: they cost recall)
+  bool heightContext = false;    // top, rel_height columns (below)
+  void validate() const;         // throws sylva::Error("features.<field>", ...)
 
   nlohmann::json toJson() const;
   static StructureFeatureParams fromJson(const nlohmann::json& j, const std::string& subject);
@@ -111,8 +135,10 @@ std::vector<std::string> structureFeatureNames(const StructureFeatureParams& par
 // Milliseconds per stage of one computeStructureFeatures call (wall clock).
 struct StageTimes {
   double prepare = 0, eigen = 0, segmentation = 0, conditional = 0, segmentStats = 0, ground = 0,
-         ndvier = 0;
-  double total() const { return prepare + eigen + segmentation + conditional + segmentStats + ground + ndvier; }
+         context = 0, ndvier = 0;
+  double total() const {
+    return prepare + eigen + segmentation + conditional + segmentStats + ground + context + ndvier;
+  }
 };
 
 struct StructureFeatures {
@@ -120,6 +146,9 @@ struct StructureFeatures {
   std::vector<std::string> names;     // D names
   std::vector<std::uint8_t> usable;   // per point: 1 = a row with features
   std::vector<std::int32_t> segment;  // per point: segment id or -1
+  // per point: the first input point with the same working point (its voxel's first point with
+  // voxelSize > 0, else the point itself), so identical rows need classifying once; -1 = unusable
+  std::vector<std::int32_t> representative;
   int segmentCount = 0;
   StageTimes times;
 };
