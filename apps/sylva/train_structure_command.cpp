@@ -25,6 +25,8 @@ struct TrainStructureOptions {
   int sectors = 0;
   int trees = 0;     // 0 = ForestParams default
   int maxDepth = 0;  // 0 = ForestParams default
+  std::string tuneDecision = "auto";
+  double precisionKeep = 0.8;
 };
 
 // Keeps the labels of the split's azimuth sectors (cloud_support.hpp) and sets every other cell
@@ -94,6 +96,11 @@ void runTrain(const TrainStructureOptions& o, Context& ctx) {
     p.features.ndvier = p.features.neighbourhood == terrain::StructureNeighbourhood::Grid;
     if (o.trees) p.forest.trees = o.trees;
     if (o.maxDepth) p.forest.maxDepth = o.maxDepth;
+    if (o.tuneDecision == "cv") p.tuneDecision = true;
+    else if (o.tuneDecision == "auto") p.tuneDecision = clouds.size() >= 2;
+    else if (o.tuneDecision != "none")
+      throw Error("--tune-decision", "expected auto, cv or none, got '" + o.tuneDecision + "'");
+    p.tunePrecisionKeep = o.precisionKeep;
     terrain::StructureClassifier sc(p);
     sc.train(clouds, grouping, report);
     sc.save(o.out);
@@ -144,6 +151,13 @@ void registerTrainStructureCommand(CLI::App& app, Context& ctx) {
       ->capture_default_str();
   cmd->add_option("--trees", o->trees, "Forest trees (0 = default 100)");
   cmd->add_option("--max-depth", o->maxDepth, "Forest tree depth (0 = default 20)");
+  cmd->add_option("--tune-decision", o->tuneDecision,
+                  "structure method: per-class score scales learned by leave-one-cloud-out CV on the "
+                  "training clouds (cv), none, or auto (cv when there are >= 2 clouds)")
+      ->capture_default_str();
+  cmd->add_option("--tune-precision-keep", o->precisionKeep,
+                  "decision tuning: no class's CV precision may fall below this x its untuned precision")
+      ->capture_default_str();
   cmd->add_option("--out", o->out, "Model file to write (plus MODEL.classifier[.json] for --method structure)")
       ->required();
   cmd->footer(

@@ -115,4 +115,79 @@ std::string cloudModelMethod(const std::filesystem::path& path) {
   return readCloudModelDocument(path, "").value("method", std::string());
 }
 
+namespace {
+// Objective of argmax(scale * score) over the rows with a class: balanced accuracy (mean recall
+// over present classes), or -1 when a present class's precision falls below its floor.
+double scaledObjective(const cv::Mat& scores, const std::vector<int>& cls, const std::vector<double>& scale,
+                       const std::vector<double>& precisionFloor, std::vector<double>* precisionOut = nullptr) {
+  const int k = scores.cols;
+  std::vector<std::size_t> hit(static_cast<std::size_t>(k), 0), total(static_cast<std::size_t>(k), 0),
+      predicted(static_cast<std::size_t>(k), 0);
+  for (int r = 0; r < scores.rows; ++r) {
+    const int c = cls[static_cast<std::size_t>(r)];
+    if (c < 0) continue;
+    const float* s = scores.ptr<float>(r);
+    int best = 0;
+    double bestV = scale[0] * s[0];
+    for (int j = 1; j < k; ++j) {
+      const double v = scale[static_cast<std::size_t>(j)] * s[j];
+      if (v > bestV) {
+        bestV = v;
+        best = j;
+      }
+    }
+    ++total[static_cast<std::size_t>(c)];
+    ++predicted[static_cast<std::size_t>(best)];
+    if (best == c) ++hit[static_cast<std::size_t>(c)];
+  }
+  double sum = 0;
+  int present = 0;
+  bool ok = true;
+  if (precisionOut) precisionOut->assign(static_cast<std::size_t>(k), 0.0);
+  for (std::size_t j = 0; j < static_cast<std::size_t>(k); ++j) {
+    if (total[j] == 0) continue;
+    sum += static_cast<double>(hit[j]) / static_cast<double>(total[j]);
+    ++present;
+    const double p = predicted[j] > 0 ? static_cast<double>(hit[j]) / static_cast<double>(predicted[j]) : 0.0;
+    if (precisionOut) (*precisionOut)[j] = p;
+    if (!precisionFloor.empty() && p < precisionFloor[j]) ok = false;
+  }
+  if (!ok) return -1.0;
+  return present > 0 ? sum / present : 0.0;
+}
+}  // namespace
+
+ml::DecisionRule tuneDecisionScales(const cv::Mat& scores, const std::vector<int>& classOfRow, double* balanced,
+                                    double* identityBalanced, double precisionKeep) {
+  if (scores.type() != CV_32F || scores.cols < 1 || static_cast<std::size_t>(scores.rows) != classOfRow.size())
+    throw Error("tuneDecisionScales", "need N x K CV_32F scores and N classes");
+  const int k = scores.cols;
+  std::vector<double> scale(static_cast<std::size_t>(k), 1.0);
+  std::vector<double> floor;
+  double best = scaledObjective(scores, classOfRow, scale, floor, &floor);
+  for (double& f : floor) f *= precisionKeep;
+  if (identityBalanced) *identityBalanced = best;
+  for (int round = 0; round < 8; ++round) {
+    bool changed = false;
+    for (int j = 1; j < k; ++j) {
+      for (double g : kDecisionScaleGrid) {
+        if (g == scale[static_cast<std::size_t>(j)]) continue;
+        std::vector<double> trial = scale;
+        trial[static_cast<std::size_t>(j)] = g;
+        const double b = scaledObjective(scores, classOfRow, trial, floor);
+        if (b > best + 1e-12) {
+          best = b;
+          scale = trial;
+          changed = true;
+        }
+      }
+    }
+    if (!changed) break;
+  }
+  if (balanced) *balanced = best;
+  ml::DecisionRule rule;
+  rule.scale = scale;
+  return rule;
+}
+
 }  // namespace sylva::terrain

@@ -66,6 +66,8 @@ void StructureClassifierParams::validate() const {
   svm.validate();
   forest.validate();
   if (!(segmentFusion >= 0 && segmentFusion <= 1)) throw Error("structure.segmentFusion", "must be in [0, 1]");
+  if (!(tunePrecisionKeep >= 0 && tunePrecisionKeep <= 1))
+    throw Error("structure.tunePrecisionKeep", "must be in [0, 1]");
 }
 
 std::size_t StructureClassifierParams::samplesPerClass() const {
@@ -111,30 +113,27 @@ void StructureClassifier::train(const std::vector<PointCloud>& clouds, const io:
   trainFeatures(fp, lp, grouping, progress);
 }
 
-void StructureClassifier::trainFeatures(const std::vector<const StructureFeatures*>& features,
-                                        const std::vector<const std::vector<std::uint32_t>*>& labels,
-                                        const io::LabelGrouping& grouping, const ProgressFn& progress) {
-  if (features.empty() || features.size() != labels.size())
-    throw Error("structure classifier", "need one label vector per feature set (and at least one)");
+namespace {
+
+// The training set: per cloud at most samplesPerClass() points per class (seed + cloud index),
+// then the union capped again with the seed. `use` selects the clouds (cross-validation folds).
+ml::Dataset drawDataset(const StructureClassifierParams& params, const std::vector<const StructureFeatures*>& features,
+                        const std::vector<std::vector<int>>& classes, const std::vector<std::size_t>& use,
+                        const io::LabelGrouping& grouping, const std::vector<std::string>& names) {
   const int k = static_cast<int>(grouping.classes.size());
-  const std::vector<std::string> names = structureFeatureNames(params_.features);
   const int dims = static_cast<int>(names.size());
-  // Draw per cloud (seed + cloud index), then cap the union again with the seed.
   cv::Mat pooled(0, dims, CV_32F);
   std::vector<int> pooledLabels;
-  for (std::size_t c = 0; c < features.size(); ++c) {
+  for (std::size_t c : use) {
     const StructureFeatures& f = *features[c];
-    const std::string subject = "cloud " + std::to_string(c);
-    if (f.names != names) throw Error(subject, "features were computed with other parameters");
-    if (labels[c]->size() != f.usable.size()) throw Error(subject, "labels and features differ in length");
-    const std::vector<int> cls = classesOfLabels(*labels[c], grouping, subject);
-    for (int r : drawTrainingRows(cls, k, params_.samplesPerClass(), params_.seed + c)) {
+    const std::vector<int>& cls = classes[c];
+    for (int r : drawTrainingRows(cls, k, params.samplesPerClass(), params.seed + c)) {
       if (!f.usable[static_cast<std::size_t>(r)]) continue;
       pooled.push_back(f.matrix.row(r));
       pooledLabels.push_back(cls[static_cast<std::size_t>(r)]);
     }
   }
-  const std::vector<int> keep = drawTrainingRows(pooledLabels, k, params_.samplesPerClass(), params_.seed);
+  const std::vector<int> keep = drawTrainingRows(pooledLabels, k, params.samplesPerClass(), params.seed);
   ml::Dataset data;
   data.features = cv::Mat(static_cast<int>(keep.size()), dims, CV_32F);
   data.labels.resize(keep.size());
@@ -144,9 +143,38 @@ void StructureClassifier::trainFeatures(const std::vector<const StructureFeature
   }
   for (const auto& c : grouping.classes) data.classNames.push_back(c.name);
   data.featureNames = names;
-  std::unique_ptr<ml::Classifier> model;
-  if (params_.learner == StructureLearner::Svm) model = std::make_unique<ml::SvmClassifier>(params_.svm);
-  else model = std::make_unique<ml::ForestClassifier>(params_.forest);
+  return data;
+}
+
+std::unique_ptr<ml::Classifier> makeLearner(const StructureClassifierParams& params) {
+  if (params.learner == StructureLearner::Svm) return std::make_unique<ml::SvmClassifier>(params.svm);
+  return std::make_unique<ml::ForestClassifier>(params.forest);
+}
+
+}  // namespace
+
+void StructureClassifier::trainFeatures(const std::vector<const StructureFeatures*>& features,
+                                        const std::vector<const std::vector<std::uint32_t>*>& labels,
+                                        const io::LabelGrouping& grouping, const ProgressFn& progress) {
+  if (features.empty() || features.size() != labels.size())
+    throw Error("structure classifier", "need one label vector per feature set (and at least one)");
+  const int k = static_cast<int>(grouping.classes.size());
+  const std::vector<std::string> names = structureFeatureNames(params_.features);
+  const int dims = static_cast<int>(names.size());
+  std::vector<std::vector<int>> classes;
+  std::vector<std::size_t> all;
+  for (std::size_t c = 0; c < features.size(); ++c) {
+    const StructureFeatures& f = *features[c];
+    const std::string subject = "cloud " + std::to_string(c);
+    if (f.names != names) throw Error(subject, "features were computed with other parameters");
+    if (labels[c]->size() != f.usable.size()) throw Error(subject, "labels and features differ in length");
+    classes.push_back(classesOfLabels(*labels[c], grouping, subject));
+    all.push_back(c);
+  }
+  if (params_.tuneDecision && features.size() < 2)
+    throw Error("structure.tuneDecision", "needs at least two training clouds (leave-one-cloud-out)");
+  ml::Dataset data = drawDataset(params_, features, classes, all, grouping, names);
+  std::unique_ptr<ml::Classifier> model = makeLearner(params_);
   // A class absent from the data (RELLIS 000104 has no pole / log points) is fine for the forest
   // (it is then never predicted, and said so); the SVM needs every class.
   const auto counts = data.classCounts();
@@ -157,17 +185,54 @@ void StructureClassifier::trainFeatures(const std::vector<const StructureFeature
         throw Error("structure classifier", "class '" + name + "' has no training points");
       if (progress) progress("class '" + name + "' has no training points: the model will never predict it");
     }
-  model_ = std::move(model);
   const auto t0 = Clock::now();
-  model_->train(data);
-  trainingSamples_ = keep.size();
-  grouping_ = grouping;
+  model->train(data);
   if (progress) {
     char buf[160];
     std::snprintf(buf, sizeof buf, "%s trained on %zu samples x %d features in %.1f s", toString(params_.learner),
-                  keep.size(), dims, std::chrono::duration<double>(Clock::now() - t0).count());
+                  data.labels.size(), dims, std::chrono::duration<double>(Clock::now() - t0).count());
     progress(buf);
   }
+  tuning_ = DecisionTuning{};
+  if (params_.tuneDecision) {
+    // Leave-one-cloud-out: out-of-fold fused scores of every training cloud, then the per-class
+    // scales that maximise their balanced accuracy (cloud_model.hpp tuneDecisionScales).
+    cv::Mat oof(0, k, CV_32F);
+    std::vector<int> oofClass;
+    for (std::size_t held = 0; held < features.size(); ++held) {
+      const auto tf = Clock::now();
+      std::vector<std::size_t> use;
+      for (std::size_t c : all)
+        if (c != held) use.push_back(c);
+      ml::Dataset fold = drawDataset(params_, features, classes, use, grouping, names);
+      std::unique_ptr<ml::Classifier> m = makeLearner(params_);
+      m->train(fold);
+      std::vector<int> rows;
+      const cv::Mat sc = fusedScores(*m, *features[held], rows);
+      oof.push_back(sc);
+      for (int r : rows) oofClass.push_back(classes[held][static_cast<std::size_t>(r)]);
+      if (progress) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "decision tuning: fold %zu/%zu (cloud %zu held out) in %.1f s", held + 1,
+                      features.size(), held, std::chrono::duration<double>(Clock::now() - tf).count());
+        progress(buf);
+      }
+    }
+    ml::DecisionRule rule = tuneDecisionScales(oof, oofClass, &tuning_.balancedAfter, &tuning_.balancedBefore,
+                                               params_.tunePrecisionKeep);
+    tuning_.tuned = true;
+    tuning_.scale = rule.scale;
+    model->setDecisionRule(rule);
+    if (progress) {
+      std::string msg = "decision tuning: cross-validated balanced accuracy " + std::to_string(tuning_.balancedBefore) +
+                        " -> " + std::to_string(tuning_.balancedAfter) + ", scales";
+      for (double v : rule.scale) msg += " " + std::to_string(v);
+      progress(msg);
+    }
+  }
+  model_ = std::move(model);
+  trainingSamples_ = data.labels.size();
+  grouping_ = grouping;
 }
 
 CloudClassification StructureClassifier::classify(const PointCloud& cloud) const {
@@ -175,16 +240,12 @@ CloudClassification StructureClassifier::classify(const PointCloud& cloud) const
   return classifyFeatures(computeStructureFeatures(cloud, params_.features));
 }
 
-CloudClassification StructureClassifier::classifyFeatures(const StructureFeatures& f) const {
-  const ml::Classifier& m = model();
-  if (f.names != structureFeatureNames(params_.features))
-    throw Error("structure classifier", "features were computed with other parameters than the model's");
-  CloudClassification out;
-  out.stageMs = featureStages(f.times);
-  const auto t0 = Clock::now();
+cv::Mat StructureClassifier::fusedScores(const ml::Classifier& m, const StructureFeatures& f,
+                                         std::vector<int>& rows) const {
   const std::size_t n = f.usable.size();
   // Rows are scored once per representative (points of one voxel share a row), then expanded.
-  std::vector<int> rows, unique, slotOfRow;
+  std::vector<int> unique, slotOfRow;
+  rows.clear();
   rows.reserve(n);
   std::vector<int> slot(n, -1);
   for (std::size_t i = 0; i < n; ++i) {
@@ -199,30 +260,42 @@ CloudClassification StructureClassifier::classifyFeatures(const StructureFeature
     rows.push_back(static_cast<int>(i));
     slotOfRow.push_back(slot[rep]);
   }
-  std::vector<int> pred;
-  if (!rows.empty()) {
-    // Blocks of representatives: the per-call buffers (copied rows, scaled doubles, votes) stay a
-    // few MB and are reused, instead of N x D copies of fresh memory (page faults dominate on a
-    // shared VM).
-    constexpr std::size_t kBlock = 8192;
-    const std::size_t rowBytes = static_cast<std::size_t>(f.matrix.cols) * sizeof(float);
-    const int classes = static_cast<int>(m.classCount());
-    cv::Mat uniqueScores(static_cast<int>(unique.size()), classes, CV_32F);
-    cv::Mat x;
-    for (std::size_t b0 = 0; b0 < unique.size(); b0 += kBlock) {
-      const std::size_t nb = std::min(kBlock, unique.size() - b0);
-      x.create(static_cast<int>(nb), f.matrix.cols, CV_32F);
-      for (std::size_t r = 0; r < nb; ++r)
-        std::memcpy(x.ptr<float>(static_cast<int>(r)), f.matrix.ptr<float>(unique[b0 + r]), rowBytes);
-      m.predictScores(x).copyTo(uniqueScores.rowRange(static_cast<int>(b0), static_cast<int>(b0 + nb)));
-    }
-    const std::size_t scoreBytes = static_cast<std::size_t>(classes) * sizeof(float);
-    cv::Mat scores(static_cast<int>(rows.size()), classes, CV_32F);
-    for (std::size_t r = 0; r < rows.size(); ++r)
-      std::memcpy(scores.ptr<float>(static_cast<int>(r)), uniqueScores.ptr<float>(slotOfRow[r]), scoreBytes);
-    if (params_.segmentFusion > 0) fuseSegmentScores(scores, rows, f, params_.segmentFusion);
-    pred = m.decide(scores);
+  const int classes = static_cast<int>(m.classCount());
+  cv::Mat scores(static_cast<int>(rows.size()), classes, CV_32F);
+  if (rows.empty()) return scores;
+  // Blocks of representatives: the per-call buffers (copied rows, scaled doubles, votes) stay a
+  // few MB and are reused, instead of N x D copies of fresh memory (page faults dominate on a
+  // shared VM).
+  constexpr std::size_t kBlock = 8192;
+  const std::size_t rowBytes = static_cast<std::size_t>(f.matrix.cols) * sizeof(float);
+  cv::Mat uniqueScores(static_cast<int>(unique.size()), classes, CV_32F);
+  cv::Mat x;
+  for (std::size_t b0 = 0; b0 < unique.size(); b0 += kBlock) {
+    const std::size_t nb = std::min(kBlock, unique.size() - b0);
+    x.create(static_cast<int>(nb), f.matrix.cols, CV_32F);
+    for (std::size_t r = 0; r < nb; ++r)
+      std::memcpy(x.ptr<float>(static_cast<int>(r)), f.matrix.ptr<float>(unique[b0 + r]), rowBytes);
+    m.predictScores(x).copyTo(uniqueScores.rowRange(static_cast<int>(b0), static_cast<int>(b0 + nb)));
   }
+  const std::size_t scoreBytes = static_cast<std::size_t>(classes) * sizeof(float);
+  for (std::size_t r = 0; r < rows.size(); ++r)
+    std::memcpy(scores.ptr<float>(static_cast<int>(r)), uniqueScores.ptr<float>(slotOfRow[r]), scoreBytes);
+  if (params_.segmentFusion > 0) fuseSegmentScores(scores, rows, f, params_.segmentFusion);
+  return scores;
+}
+
+CloudClassification StructureClassifier::classifyFeatures(const StructureFeatures& f) const {
+  const ml::Classifier& m = model();
+  if (f.names != structureFeatureNames(params_.features))
+    throw Error("structure classifier", "features were computed with other parameters than the model's");
+  CloudClassification out;
+  out.stageMs = featureStages(f.times);
+  const auto t0 = Clock::now();
+  const std::size_t n = f.usable.size();
+  std::vector<int> rows;
+  const cv::Mat scores = fusedScores(m, f, rows);
+  std::vector<int> pred;
+  if (!rows.empty()) pred = m.decide(scores);
   out.classOfPoint.assign(n, kUnclassified);
   for (std::size_t r = 0; r < rows.size(); ++r) out.classOfPoint[static_cast<std::size_t>(rows[r])] = pred[r];
   out.stageMs.emplace_back("classify", std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
@@ -249,6 +322,14 @@ void StructureClassifier::save(const std::filesystem::path& path) const {
                       {"seed", params_.seed},
                       {"segment_fusion", params_.segmentFusion},
                       {"grouping", groupingToJson(grouping_)}};
+  // The scales themselves live in the classifier's decision rule (its sidecar); this records how
+  // they were learned.
+  if (tuning_.tuned)
+    j["decision_tuning"] = {{"method", "leave-one-cloud-out"},
+                            {"precision_keep", params_.tunePrecisionKeep},
+                            {"cv_balanced_accuracy_before", tuning_.balancedBefore},
+                            {"cv_balanced_accuracy_after", tuning_.balancedAfter},
+                            {"scale", tuning_.scale}};
   io::writeJsonAtomic(path, j);
 }
 
@@ -257,6 +338,7 @@ StructureClassifier StructureClassifier::load(const std::filesystem::path& path)
   StructureClassifierParams p;
   std::string classifierFile;
   std::vector<std::string> names;
+  DecisionTuning tuning;
   try {
     p.learner = parseStructureLearner(j.at("learner").get<std::string>());
     p.features = StructureFeatureParams::fromJson(j.at("features"), path.string());
@@ -264,6 +346,15 @@ StructureClassifier StructureClassifier::load(const std::filesystem::path& path)
     names = j.at("feature_names").get<std::vector<std::string>>();
     p.seed = j.at("seed").get<std::uint64_t>();
     p.segmentFusion = j.value("segment_fusion", 0.0);  // absent in models from before the option
+    if (j.contains("decision_tuning")) {
+      const nlohmann::json& t = j.at("decision_tuning");
+      p.tuneDecision = true;
+      p.tunePrecisionKeep = t.at("precision_keep").get<double>();
+      tuning.tuned = true;
+      tuning.balancedBefore = t.at("cv_balanced_accuracy_before").get<double>();
+      tuning.balancedAfter = t.at("cv_balanced_accuracy_after").get<double>();
+      tuning.scale = t.at("scale").get<std::vector<double>>();
+    }
   } catch (const nlohmann::json::exception& e) {
     throw Error(path.string(), std::string("malformed structure model: ") + e.what());
   }
@@ -272,6 +363,7 @@ StructureClassifier StructureClassifier::load(const std::filesystem::path& path)
   StructureClassifier sc(p);
   sc.grouping_ = groupingFromJson(j.at("grouping"), path.string());
   sc.trainingSamples_ = j.value("training_samples", std::size_t{0});
+  sc.tuning_ = tuning;
   sc.model_ = ml::loadClassifier(path.parent_path() / classifierFile);
   if (sc.model_->featureNames() != names)
     throw Error(path.string(), "the classifier file's features differ from the model's");

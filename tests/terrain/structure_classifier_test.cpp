@@ -233,6 +233,71 @@ TEST(StructureClassifier, SeparatesSyntheticClassesAndRoundTripsThroughFiles) {
   std::filesystem::remove_all(dir);
 }
 
+// Rows of (class, score0, score1), repeated.
+void addRows(cv::Mat& scores, std::vector<int>& cls, int c, float s0, float s1, int times) {
+  for (int i = 0; i < times; ++i) {
+    const float row[2] = {s0, s1};
+    scores.push_back(cv::Mat(1, 2, CV_32F, const_cast<float*>(row)).clone());
+    cls.push_back(c);
+  }
+}
+
+TEST(DecisionTuning, ScalesFollowTheGridAndRespectThePrecisionFloor) {
+  // Class 1 is under-scored: half its rows lose at scale 1. Grid values below 1.75 do not help
+  // (1.5 * 0.4 = 0.6 ties, and ties go to class 0), 1.75 recovers every class-1 row at the cost
+  // of the 5 class-0 rows scored (0.52, 0.48): balanced (100/105 + 1) / 2, precision 10/15.
+  cv::Mat scores(0, 2, CV_32F);
+  std::vector<int> cls;
+  addRows(scores, cls, 0, 0.9f, 0.1f, 100);
+  addRows(scores, cls, 0, 0.52f, 0.48f, 5);
+  addRows(scores, cls, 1, 0.6f, 0.4f, 5);
+  addRows(scores, cls, 1, 0.3f, 0.7f, 5);
+  addRows(scores, cls, -1, 0.0f, 1.0f, 50);  // ignored rows never count
+  double after = 0, before = 0;
+  ml::DecisionRule r = tuneDecisionScales(scores, cls, &after, &before);
+  ASSERT_EQ(r.scale.size(), 2u);
+  EXPECT_EQ(r.scale[0], 1.0);
+  EXPECT_EQ(r.scale[1], 1.75);
+  EXPECT_DOUBLE_EQ(before, 0.75);
+  EXPECT_DOUBLE_EQ(after, (100.0 / 105.0 + 1.0) / 2.0);
+  // Class 1's precision would fall from 1 to 2/3: allowed at keep 0.6, refused at keep 0.8.
+  r = tuneDecisionScales(scores, cls, &after, &before, 0.6);
+  EXPECT_EQ(r.scale[1], 1.75);
+  r = tuneDecisionScales(scores, cls, &after, &before, 0.8);
+  EXPECT_EQ(r.scale[1], 1.0);
+  EXPECT_DOUBLE_EQ(after, 0.75);
+  EXPECT_THROW(tuneDecisionScales(scores, std::vector<int>(3, 0)), Error);
+}
+
+TEST(StructureClassifier, DecisionTuningByLeaveOneCloudOutRoundTrips) {
+  const io::LabelGrouping g = io::builtinGrouping("oakland-structure");
+  StructureClassifierParams p;
+  p.forest.trees = 10;
+  p.tuneDecision = true;
+  StructureClassifier one(p);
+  EXPECT_THROW(one.train({syntheticScene(1)}, g), Error);  // leave-one-out needs two clouds
+  StructureClassifier sc(p);
+  sc.train({syntheticScene(1), syntheticScene(3)}, g);
+  const DecisionTuning& t = sc.decisionTuning();
+  ASSERT_TRUE(t.tuned);
+  ASSERT_EQ(t.scale.size(), 3u);
+  EXPECT_EQ(t.scale[0], 1.0);
+  EXPECT_GE(t.balancedAfter, t.balancedBefore);
+  EXPECT_EQ(sc.model().decisionRule().scale, t.scale);
+  const PointCloud test = syntheticScene(2);
+  const CloudClassification r = sc.classify(test);
+  EXPECT_GT(balancedAccuracy(test, r, g), 0.9);
+  const auto dir = std::filesystem::temp_directory_path() / "sylva_structure_tuning_test";
+  std::filesystem::create_directories(dir);
+  sc.save(dir / "m.json");
+  const StructureClassifier back = StructureClassifier::load(dir / "m.json");
+  EXPECT_EQ(back.decisionTuning().scale, t.scale);
+  EXPECT_EQ(back.classify(test).classOfPoint, r.classOfPoint);
+  std::filesystem::remove_all(dir);
+  p.tunePrecisionKeep = 1.5;
+  EXPECT_THROW(p.validate(), Error);
+}
+
 TEST(StructureClassifier, UntrainedAndMissingClassesAreErrors) {
   StructureClassifier sc;
   EXPECT_THROW(sc.classify(syntheticScene(1)), Error);

@@ -25,6 +25,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "sylva/io/label_grouping.hpp"
+#include "sylva/ml/classifier.hpp"
 
 namespace sylva::terrain {
 
@@ -52,6 +53,20 @@ std::vector<int> drawTrainingRows(const std::vector<int>& classOfPoint, int clas
 // that misses an id of the data is noticed rather than silently dropping points.
 std::vector<int> classesOfLabels(const std::vector<std::uint32_t>& labels, const io::LabelGrouping& grouping,
                                  const std::string& subject);
+
+// Per-class score scales that maximise balanced accuracy (mean recall over the classes present
+// in `classOfRow`) of argmax(scale[k] * score_k) over held-out scores (N x K CV_32F; rows with
+// class < 0 are ignored). Coordinate ascent over the fixed grid kDecisionScaleGrid, class 0 held
+// at 1 (only ratios matter), one class at a time in index order, a change kept only when it
+// strictly improves, until a full round changes nothing (at most 8 rounds). Serial and exact
+// integer counting: deterministic. Returns the rule (scale only) and, in *balanced, the balanced
+// accuracy it reaches (and in *identityBalanced that of scale 1). precisionKeep in [0, 1]: a
+// trial is rejected when some class's precision falls below precisionKeep times its precision
+// under scale 1 (0 = unconstrained). O(rounds * K * grid * N * K).
+inline constexpr double kDecisionScaleGrid[] = {0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.15, 1.3, 1.5, 1.75, 2.0, 2.5, 3.0};
+ml::DecisionRule tuneDecisionScales(const cv::Mat& scores, const std::vector<int>& classOfRow,
+                                    double* balanced = nullptr, double* identityBalanced = nullptr,
+                                    double precisionKeep = 0.0);
 
 std::string cloudModelMethod(const std::filesystem::path& path);
 

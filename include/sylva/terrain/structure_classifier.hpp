@@ -52,9 +52,25 @@ struct StructureClassifierParams {
   // point's segment), then the decision rule. 0 = off (per-point decisions). 0.3 chosen by
   // cross-validation by file on the Oakland train half (docs/benchmarks.md "## terrain").
   double segmentFusion = 0.3;
+  // Decision tuning (train only): leave-one-cloud-out over the training clouds (each fold trains
+  // the same learner on the other clouds and scores the held-out one, with fusion), then per-class
+  // score scales maximising the balanced accuracy of those out-of-fold scores, subject to no
+  // class's out-of-fold precision falling below tunePrecisionKeep x its precision with scale 1
+  // (cloud_model.hpp tuneDecisionScales). The scales become the classifier's DecisionRule.
+  // Costs one extra training per cloud; needs >= 2 clouds.
+  bool tuneDecision = false;
+  double tunePrecisionKeep = 0.8;
   std::uint64_t seed = 1;
   void validate() const;  // throws sylva::Error("structure.<field>", ...)
   std::size_t samplesPerClass() const;
+};
+
+// What decision tuning found (all zero / empty when it did not run).
+struct DecisionTuning {
+  bool tuned = false;
+  double balancedBefore = 0;  // out-of-fold balanced accuracy with scale 1
+  double balancedAfter = 0;   // ... with the tuned scales
+  std::vector<double> scale;
 };
 
 class StructureClassifier {
@@ -80,6 +96,7 @@ class StructureClassifier {
   const io::LabelGrouping& grouping() const noexcept { return grouping_; }
   const ml::Classifier& model() const;  // throws when untrained
   std::size_t trainingSamples() const noexcept { return trainingSamples_; }
+  const DecisionTuning& decisionTuning() const noexcept { return tuning_; }
 
   void save(const std::filesystem::path& path) const;
   static StructureClassifier load(const std::filesystem::path& path);
@@ -89,6 +106,11 @@ class StructureClassifier {
   io::LabelGrouping grouping_;
   std::unique_ptr<ml::Classifier> model_;
   std::size_t trainingSamples_ = 0;
+  DecisionTuning tuning_;
+
+  // Scores of m for every usable point of f (rows = their input indices, in order), scored once
+  // per representative, segment-fused: the step before the decision rule.
+  cv::Mat fusedScores(const ml::Classifier& m, const StructureFeatures& f, std::vector<int>& rows) const;
 };
 
 }  // namespace sylva::terrain
