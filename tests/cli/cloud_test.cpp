@@ -62,6 +62,23 @@ TEST_F(CloudCli, TrainClassifyEvalRoundTrip) {
   EXPECT_NE(r.errorLines()[0].find("--method structure"), std::string::npos) << r.err;
 }
 
+TEST_F(CloudCli, DecisionTuningOptionsAreChecked) {
+  std::filesystem::create_directories(dir() / "oak");
+  writeOakland("a_train.xyz_label_conf", 1);
+  writeOakland("b_test.xyz_label_conf", 2);
+  const std::string ds = "oakland:" + path("oak");
+  // One training cloud: leave-one-cloud-out is impossible (auto would skip it; cv must refuse).
+  CliResult r = run({"train", "structure", "--dataset", ds, "--tune-decision", "cv", "--out", path("m.json"), "-q"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("tuneDecision"), std::string::npos) << r.err;
+  r = run({"train", "structure", "--dataset", ds, "--tune-decision", "maybe", "--out", path("m.json"), "-q"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("--tune-decision"), std::string::npos) << r.err;
+  r = run({"train", "structure", "--dataset", ds, "--tune-precision-keep", "2", "--out", path("m.json"), "-q"});
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("tunePrecisionKeep"), std::string::npos) << r.err;
+}
+
 TEST_F(CloudCli, OrganisedOptionsRefuseUnorganisedDatasets) {
   std::filesystem::create_directories(dir() / "oak");
   writeOakland("a_train.xyz_label_conf", 1);
