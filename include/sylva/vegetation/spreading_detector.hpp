@@ -54,7 +54,7 @@ enum class SeedSource {
 };
 enum class RgbThreshold {
   Otsu,   // per image: t_low = Otsu over all finite values, t_up = Otsu over the values >= t_low
-  Fixed,  // rgbTauUp / rgbTauLow (e.g. learned with `sylva train spreading`)
+  Fixed,  // rgbTauUp / rgbTauLow, set by the user (train spreading learns NDVI / MNDVI thresholds only)
 };
 // Which planes give the colour term C_ij.
 enum class ColourSpace {
