@@ -135,8 +135,14 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
                                         : vegetation::ThresholdCriterion::BalancedRate;
     const vegetation::ThresholdLearningResult r = vegetation::learnSpreadingThresholds(items, p, tl);
     const vegetation::ThresholdCandidate& b = r.best;
-    p.tauUp = b.tauUp;
-    p.tauLow = b.tauLow;
+    if (r.rgbOnly) {
+      p.rgbThreshold = vegetation::RgbThreshold::Fixed;
+      p.rgbTauUp = b.tauUp;
+      p.rgbTauLow = b.tauLow;
+    } else {
+      p.tauUp = b.tauUp;
+      p.tauLow = b.tauLow;
+    }
     p.useMndvi = b.useMndvi;
     if (b.useMndvi) {
       p.etaUp = b.etaUp;
@@ -149,6 +155,7 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
       cands.push_back({c.tauUp, c.tauLow, num(c.etaUp), num(c.etaLow), c.useMndvi, c.meanIou, c.tpRate, c.tnRate});
     training["thresholds"] = {
         {"criterion", o.criterion},
+        {"index", r.rgbOnly ? std::string(spectral::indexName(p.rgbIndex)) : std::string("ndvi")},
         {"best",
          {{"tauUp", b.tauUp}, {"tauLow", b.tauLow}, {"etaUp", num(b.etaUp)}, {"etaLow", num(b.etaLow)},
           {"useMndvi", b.useMndvi}, {"meanIou", b.meanIou}, {"tpRate", b.tpRate}, {"tnRate", b.tnRate},
@@ -169,8 +176,8 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
     training["lighting"] = {{"by_group", lighting}};
     if (!ctx.quiet) {
       std::fprintf(stderr,
-                   "train spreading: tauUp %.3f tauLow %.3f %s (mean IoU %.4f, TP %.3f TN %.3f; %zu candidates)\n",
-                   b.tauUp, b.tauLow,
+                   "train spreading: %s %.3f %s %.3f %s (mean IoU %.4f, TP %.3f TN %.3f; %zu candidates)\n",
+                   r.rgbOnly ? "rgbTauUp" : "tauUp", b.tauUp, r.rgbOnly ? "rgbTauLow" : "tauLow", b.tauLow,
                    b.useMndvi ? ("etaUp " + std::to_string(b.etaUp) + " etaLow " + std::to_string(b.etaLow)).c_str()
                               : "useMndvi false",
                    b.meanIou, b.tpRate, b.tnRate, r.candidates.size());
@@ -204,7 +211,7 @@ void registerTrainSpreadingCommand(CLI::App& app, Context& ctx) {
   cmd->add_option("--criterion", o->criterion,
                   "Threshold criterion: iou (mean pixel IoU per item) or balanced ((TP rate + TN rate)/2, pooled)")
       ->capture_default_str();
-  cmd->add_option("--tau-up", o->tauUp, "Grid of tau_up (comma-separated; default 0.3,0.35,0.4,0.429,0.5,0.6)");
+  cmd->add_option("--tau-up", o->tauUp, "Grid of tau_up (comma-separated; default 0.3,0.35,0.4,0.429,0.5,0.6). RGB-only data: the grid of the RGB index threshold (rgbTauUp, in the index units), with --no-mndvi");
   cmd->add_option("--tau-low", o->tauLow,
                   "Grid of tau_low (default 0,0.05,0.1,0.15,0.2,0.231,0.25,0.3,0.35; only values < tau_up pair)");
   cmd->add_option("--eta-up", o->etaUp, "Grid of eta_up (default 0.92,0.94,0.95,0.961)");

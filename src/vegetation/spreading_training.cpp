@@ -144,11 +144,17 @@ std::vector<ThresholdCandidate> thresholdCandidates(const ThresholdLearningOptio
   return out;
 }
 
+// One threshold pair cannot serve NDVI and an RGB index at once: a training set is one kind.
+void requireSameKind(bool rgbOnly, bool firstRgbOnly, const std::string& id) {
+  if (rgbOnly != firstRgbOnly)
+    throw Error(id, std::string("is ") + (rgbOnly ? "RGB-only" : "red + nir") + " but the first item is " +
+                        (firstRgbOnly ? "RGB-only" : "red + nir") + ": learn thresholds on one kind of image");
+}
+
 // Steps 3–7 of every candidate on one prepared item, scored against its truth.
 std::vector<Counts> evaluateCandidates(const SpreadingInputs& prepared, const cv::Mat& truth,
                                        const SpreadingParams& params,
                                        const std::vector<ThresholdCandidate>& cands, const std::string& id) {
-  if (prepared.rgbOnly) throw Error(id, "threshold learning needs red + nir (NDVI / MNDVI seeds)");
   if (truth.size() != prepared.superpixels.labels.size() || truth.type() != CV_8UC1)
     throw Error(id, "truth mask differs in size or type from the image");
   std::vector<Counts> out(cands.size());
@@ -157,16 +163,24 @@ std::vector<Counts> evaluateCandidates(const SpreadingInputs& prepared, const cv
   for (std::size_t c = 0; c < cands.size(); ++c) {
     const ThresholdCandidate& k = cands[c];
     SpreadingParams p = params;
-    p.tauUp = k.tauUp;
-    p.tauLow = k.tauLow;
+    if (prepared.rgbOnly) {
+      // The same search on the RGB index: τ_up / τ_low are the seed / lower thresholds of step 1 / 5.
+      if (k.useMndvi) throw Error(id, "is RGB-only: MNDVI candidates need NIR (learn without MNDVI)");
+      p.rgbThreshold = RgbThreshold::Fixed;
+      p.rgbTauUp = k.tauUp;
+      p.rgbTauLow = k.tauLow;
+    } else {
+      p.tauUp = k.tauUp;
+      p.tauLow = k.tauLow;
+    }
     p.useMndvi = k.useMndvi;
     if (k.useMndvi) {
       if (mndvi.empty()) throw Error(id, "prepared inputs lack the MNDVI map the MNDVI candidates need");
       p.etaUp = k.etaUp;
       p.etaLow = k.etaLow;
     }
-    in.tUp = p.tauUp;
-    in.tLow = p.tauLow;
+    in.tUp = k.tauUp;
+    in.tLow = k.tauLow;
     in.eUp = p.etaUp;
     in.eLow = p.etaLow;
     in.seedIndex2 = k.useMndvi ? mndvi : cv::Mat();
@@ -230,9 +244,13 @@ ThresholdLearningResult learnSpreadingThresholds(const std::vector<SpreadingInpu
   params.validate();
   std::vector<ThresholdCandidate> cands = thresholdCandidates(options);
   std::vector<std::vector<Counts>> perItem(inputs.size());
-  for (std::size_t i = 0; i < inputs.size(); ++i)
-    perItem[i] = evaluateCandidates(inputs[i], truths[i], params, cands, "item " + std::to_string(i));
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const std::string id = "item " + std::to_string(i);
+    requireSameKind(inputs[i].rgbOnly, inputs.front().rgbOnly, id);
+    perItem[i] = evaluateCandidates(inputs[i], truths[i], params, cands, id);
+  }
   ThresholdLearningResult res = pickBest(std::move(cands), perItem, options.criterion);
+  res.rgbOnly = inputs.front().rgbOnly;
   for (const SpreadingInputs& in : inputs) res.lighting.push_back(in.lighting);
   return res;
 }
@@ -248,6 +266,7 @@ ThresholdLearningResult learnSpreadingThresholds(const std::vector<io::DatasetIt
   const SpreadingDetector det(prep);
   std::vector<std::vector<Counts>> perItem(items.size());
   std::vector<Lighting> lighting(items.size(), Lighting::Good);
+  std::vector<unsigned char> rgbOnly(items.size(), 0);
   std::vector<std::exception_ptr> failure(items.size());
   // Items stream through (load, prepare, every candidate, discard): memory stays at one item per
   // thread; each item writes only its own slots.
@@ -260,6 +279,7 @@ ThresholdLearningResult learnSpreadingThresholds(const std::vector<io::DatasetIt
         cv::Mat truth = io::loadItemTruth(item, img.size());
         const SpreadingInputs in = det.prepare(img);
         lighting[static_cast<std::size_t>(i)] = in.lighting;
+        rgbOnly[static_cast<std::size_t>(i)] = in.rgbOnly ? 1 : 0;
         perItem[static_cast<std::size_t>(i)] = evaluateCandidates(in, truth, params, cands, item.id);
       } catch (...) {
         failure[static_cast<std::size_t>(i)] = std::current_exception();
@@ -268,7 +288,9 @@ ThresholdLearningResult learnSpreadingThresholds(const std::vector<io::DatasetIt
   });
   for (const std::exception_ptr& e : failure)
     if (e) std::rethrow_exception(e);
+  for (std::size_t i = 0; i < items.size(); ++i) requireSameKind(rgbOnly[i] != 0, rgbOnly.front() != 0, items[i].id);
   ThresholdLearningResult res = pickBest(std::move(cands), perItem, options.criterion);
+  res.rgbOnly = rgbOnly.front() != 0;
   res.lighting = std::move(lighting);
   return res;
 }

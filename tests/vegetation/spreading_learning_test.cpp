@@ -126,6 +126,46 @@ TEST(SpreadingThresholdLearning, UsesMndviOnlyWhenItSeparatesWhatNdviCannot) {
   EXPECT_NEAR(n.best.meanIou, 16.0 / 24.0, 1e-12);
 }
 
+TEST(SpreadingThresholdLearning, RgbOnlyLearnsTheRgbIndexThresholds) {
+  // The same analytic case as FindsTheThresholdThatSeparatesTheClasses, with the values as an RGB
+  // index (ExG-like units, shifted by -0.5 so they differ from any NDVI grid): 0.4, -0.14
+  // vegetation, -0.29 background. The unique best pair is the NDVI case's (0.3, 0.25) shifted:
+  // (-0.2, -0.25) -> seeds = both vegetation superpixels, τ_1 = -0.225 adds nothing -> IoU 1.
+  SpreadingInputs in = sameColourBlocks({0.4f, -0.14f, -0.29f, -0.29f});
+  in.rgbOnly = true;
+  const cv::Mat truth = blockTruth({1, 1, 0, 0});
+  SpreadingParams p;
+  p.w1 = 0.0;
+  p.w2 = 1.0;
+  ThresholdLearningOptions o;
+  o.tauUp = {-0.2, 0.0, 0.45};
+  o.tauLow = {-0.4, -0.25, -0.1};
+  o.tryMndvi = false;
+  const ThresholdLearningResult r = learnSpreadingThresholds({in}, {truth}, p, o);
+  EXPECT_TRUE(r.rgbOnly);
+  EXPECT_DOUBLE_EQ(r.best.tauUp, -0.2);
+  EXPECT_DOUBLE_EQ(r.best.tauLow, -0.25);
+  EXPECT_DOUBLE_EQ(r.best.meanIou, 1.0);
+  ASSERT_NE(find(r, 0.45, -0.25), nullptr);
+  EXPECT_DOUBLE_EQ(find(r, 0.45, -0.25)->meanIou, 0.0);  // no seeds
+  // The learned pair, applied as fixed RGB thresholds, reproduces the mask the search scored.
+  SpreadingParams learned = p;
+  learned.rgbThreshold = RgbThreshold::Fixed;
+  learned.rgbTauUp = r.best.tauUp;
+  learned.rgbTauLow = r.best.tauLow;
+  SpreadingInputs applied = in;
+  applied.tUp = learned.rgbTauUp;
+  applied.tLow = learned.rgbTauLow;
+  const SpreadingResult res = SpreadingDetector(learned).spread(applied);
+  EXPECT_EQ(cv::countNonZero(res.mask != truth), 0);
+  // No NIR: MNDVI candidates are an error; a mix of RGB-only and red + NIR items too.
+  ThresholdLearningOptions withMndvi = o;
+  withMndvi.tryMndvi = true;
+  EXPECT_THROW((void)learnSpreadingThresholds({in}, {truth}, p, withMndvi), Error);
+  const SpreadingInputs nir = sameColourBlocks({0.9f, 0.36f, 0.21f, 0.21f});
+  EXPECT_THROW((void)learnSpreadingThresholds({in, nir}, {truth, truth}, p, o), Error);
+}
+
 TEST(SpreadingThresholdLearning, Errors) {
   const SpreadingInputs in = sameColourBlocks({0.9f, 0.36f, 0.2f, 0.2f});
   const cv::Mat truth = blockTruth({1, 1, 0, 0});

@@ -54,7 +54,7 @@ enum class SeedSource {
 };
 enum class RgbThreshold {
   Otsu,   // per image: t_low = Otsu over all finite values, t_up = Otsu over the values >= t_low
-  Fixed,  // rgbTauUp / rgbTauLow, set by the user (train spreading learns NDVI / MNDVI thresholds only)
+  Fixed,  // rgbTauUp / rgbTauLow (set by hand, or learned with `sylva train spreading` on RGB data)
 };
 // Which planes give the colour term C_ij.
 enum class ColourSpace {
@@ -267,6 +267,10 @@ WeightLearningResult learnSpreadingWeights(const std::vector<io::DatasetItem>& i
 // then τ_up, τ_low, η_up, η_low in the order the grid lists them. Other parameters (w1, w2, c,
 // superpixels, ...) are the ones passed in. Results are identical for any thread count (items run
 // in parallel into their own slots, sums in item order).
+// RGB-only items (prepare() without NIR: seeds from the RGB index): the τ grid is the grid of the
+// RGB index thresholds (rgbTauUp, rgbTauLow with rgbThreshold = Fixed; pass a grid in the index's
+// units, e.g. ExG in [-1, 2]); MNDVI candidates are an error (Error(item, ...): no NIR), so set
+// tryMndvi = false. A training set must be all RGB-only or all red + NIR (else Error(item, ...)).
 enum class ThresholdCriterion {
   MeanIou,     // mean over items of the pixel IoU (items whose truth and prediction are both empty skipped)
   BalancedRate // (TP rate + TN rate) / 2 of the pixels pooled over all items
@@ -288,6 +292,7 @@ struct ThresholdCandidate {
 };
 struct ThresholdLearningResult {
   ThresholdCandidate best;
+  bool rgbOnly = false;  // the items were RGB-only: best.tauUp / tauLow are rgbTauUp / rgbTauLow
   std::vector<ThresholdCandidate> candidates;  // every candidate, in grid order
   std::vector<Lighting> lighting;              // the lighting check of each item (prepare())
 };
