@@ -135,19 +135,7 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
                                         : vegetation::ThresholdCriterion::BalancedRate;
     const vegetation::ThresholdLearningResult r = vegetation::learnSpreadingThresholds(items, p, tl);
     const vegetation::ThresholdCandidate& b = r.best;
-    if (r.rgbOnly) {
-      p.rgbThreshold = vegetation::RgbThreshold::Fixed;
-      p.rgbTauUp = b.tauUp;
-      p.rgbTauLow = b.tauLow;
-    } else {
-      p.tauUp = b.tauUp;
-      p.tauLow = b.tauLow;
-    }
-    p.useMndvi = b.useMndvi;
-    if (b.useMndvi) {
-      p.etaUp = b.etaUp;
-      p.etaLow = b.etaLow;
-    }
+    vegetation::applyThresholds(p, b, r.rgbOnly);
     p.validate();
     auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
     nlohmann::json cands = nlohmann::json::array();

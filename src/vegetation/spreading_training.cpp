@@ -144,6 +144,26 @@ std::vector<ThresholdCandidate> thresholdCandidates(const ThresholdLearningOptio
   return out;
 }
 
+}  // namespace
+
+void applyThresholds(SpreadingParams& params, const ThresholdCandidate& candidate, bool rgbOnly) {
+  if (rgbOnly) {
+    params.rgbThreshold = RgbThreshold::Fixed;
+    params.rgbTauUp = candidate.tauUp;
+    params.rgbTauLow = candidate.tauLow;
+  } else {
+    params.tauUp = candidate.tauUp;
+    params.tauLow = candidate.tauLow;
+  }
+  params.useMndvi = candidate.useMndvi;
+  if (candidate.useMndvi) {
+    params.etaUp = candidate.etaUp;
+    params.etaLow = candidate.etaLow;
+  }
+}
+
+namespace {
+
 // One threshold pair cannot serve NDVI and an RGB index at once: a training set is one kind.
 void requireSameKind(bool rgbOnly, bool firstRgbOnly, const std::string& id) {
   if (rgbOnly != firstRgbOnly)
@@ -163,22 +183,12 @@ std::vector<Counts> evaluateCandidates(const SpreadingInputs& prepared, const cv
   for (std::size_t c = 0; c < cands.size(); ++c) {
     const ThresholdCandidate& k = cands[c];
     SpreadingParams p = params;
-    if (prepared.rgbOnly) {
-      // The same search on the RGB index: τ_up / τ_low are the seed / lower thresholds of step 1 / 5.
-      if (k.useMndvi) throw Error(id, "is RGB-only: MNDVI candidates need NIR (learn without MNDVI)");
-      p.rgbThreshold = RgbThreshold::Fixed;
-      p.rgbTauUp = k.tauUp;
-      p.rgbTauLow = k.tauLow;
-    } else {
-      p.tauUp = k.tauUp;
-      p.tauLow = k.tauLow;
-    }
-    p.useMndvi = k.useMndvi;
-    if (k.useMndvi) {
-      if (mndvi.empty()) throw Error(id, "prepared inputs lack the MNDVI map the MNDVI candidates need");
-      p.etaUp = k.etaUp;
-      p.etaLow = k.etaLow;
-    }
+    // RGB-only: the same search on the RGB index (τ_up / τ_low = the thresholds of steps 1 / 5).
+    if (prepared.rgbOnly && k.useMndvi)
+      throw Error(id, "is RGB-only: MNDVI candidates need NIR (learn without MNDVI)");
+    if (k.useMndvi && mndvi.empty())
+      throw Error(id, "prepared inputs lack the MNDVI map the MNDVI candidates need");
+    applyThresholds(p, k, prepared.rgbOnly);
     in.tUp = k.tauUp;
     in.tLow = k.tauLow;
     in.eUp = p.etaUp;

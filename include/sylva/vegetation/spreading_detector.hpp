@@ -296,6 +296,9 @@ struct ThresholdLearningResult {
   std::vector<ThresholdCandidate> candidates;  // every candidate, in grid order
   std::vector<Lighting> lighting;              // the lighting check of each item (prepare())
 };
+// Writes a candidate's thresholds into params: rgbTauUp / rgbTauLow with rgbThreshold = Fixed for
+// RGB-only data, else tauUp / tauLow; useMndvi, and etaUp / etaLow when it uses MNDVI.
+void applyThresholds(SpreadingParams& params, const ThresholdCandidate& candidate, bool rgbOnly);
 // Throws sylva::Error("dataset", ...) without items / truth, Error("tauUp" | ..., ...) for an
 // empty grid or one with no valid pair.
 ThresholdLearningResult learnSpreadingThresholds(const std::vector<io::DatasetItem>& items,
