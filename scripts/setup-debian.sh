@@ -4,7 +4,7 @@
 set -euo pipefail
 
 packages=(
-  build-essential cmake pkg-config git
+  build-essential cmake pkg-config git ccache
   libopencv-dev libopencv-contrib-dev
   libeigen3-dev libtbb-dev
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev
