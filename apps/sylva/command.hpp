@@ -47,5 +47,6 @@ void registerBenchStructureCommand(CLI::App& app, Context& ctx);
 // Defined in train_group.cpp.
 CLI::App* trainGroup(CLI::App& app);
 void registerTrainSpreadingCommand(CLI::App& app, Context& ctx);
+void registerRelightCommand(CLI::App& app, Context& ctx);
 
 }  // namespace sylva::cli
