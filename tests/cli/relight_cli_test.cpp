@@ -3,12 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <map>
 #include <set>
 #include <string>
 
 #include <opencv2/core.hpp>
 
 #include "cli_support.hpp"
+#include "sylva/io/band_layout.hpp"
 #include "sylva/io/dataset.hpp"
 
 namespace sylva::test {
@@ -74,6 +77,38 @@ TEST_F(RelightCli, WritesOneDatasetPerEffectWithTruthCopiedBitExactly) {
   EXPECT_EQ(report["seed"], 3);
   EXPECT_EQ(report["effects"].size(), 5u);
   EXPECT_TRUE(filesStartingWith(dir(), ".relit").empty());
+}
+
+TEST_F(RelightCli, RealRgbImagesStayRgbWithTheirTruth) {
+  SYLVA_REQUIRE_DATA("weednet-rgb");
+  const fs::path w = dataPath("weednet-rgb");
+  std::ofstream(path("weed.csv")) << "id,layout,files,truth,truth_encoding,group\n"
+                                  << "0000_crop,rgb," << (w / "images/0000_rgb_crop.png").string() << ","
+                                  << (w / "labels/0000_crop.png").string() << ",veg=nonzero,\n";
+  const std::string out = path("relit");
+  const CliResult r = run({"relight", "--dataset", "csv:" + path("weed.csv"), "--effects", "under,shadow", "--out",
+                           out, "-q"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const io::Dataset ds = io::openDataset("csv:" + out + "/manifest.csv");
+  ASSERT_EQ(ds.items.size(), 2u);
+  for (const io::DatasetItem& item : ds.items) {
+    EXPECT_EQ(item.layout, "rgb");
+    EXPECT_EQ(item.truthEncoding, io::TruthEncoding::VegIsNonzero);
+    EXPECT_EQ(readText(item.truth), readText(w / "labels/0000_crop.png"));
+    const MultispectralImage img = io::loadItemImage(item);
+    EXPECT_TRUE(img.has(Band::Green));
+    EXPECT_FALSE(img.has(Band::Nir));
+  }
+  // auto transfer: RGB-only images are decoded as sRGB, so a quarter of the light keeps about half
+  // of the code values (0.25^(1/2.4) = 0.56 above the curve's linear toe), not a quarter.
+  const MultispectralImage dark = io::loadItemImage(ds.items.front());  // sorted: shadow_, under-exposure_
+  const MultispectralImage under = io::loadItemImage(ds.items.back());
+  const MultispectralImage ref = io::readImage("rgb", {w / "images/0000_rgb_crop.png"});
+  const double ratio = cv::mean(under.band(Band::Green))[0] / cv::mean(ref.band(Band::Green))[0];
+  EXPECT_GT(ratio, 0.4);
+  EXPECT_LT(ratio, 0.65);
+  EXPECT_LT(cv::mean(dark.band(Band::Red))[0], cv::mean(ref.band(Band::Red))[0]);
+  EXPECT_EQ(readJson(out + "/relight.json")["transfer"], "auto");
 }
 
 TEST_F(RelightCli, SameSeedSameBytesOtherSeedOtherBytesAndEvalReadsIt) {
