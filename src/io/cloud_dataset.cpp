@@ -8,6 +8,7 @@
 
 #include "sylva/core/error.hpp"
 #include "sylva/io/point_cloud_io.hpp"
+#include "sylva/io/split.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -103,11 +104,12 @@ CloudDataset openCloudDataset(const std::string& spec) {
 }
 
 std::vector<CloudItem> splitItems(const CloudDataset& dataset, CloudSplit split) {
+  // The by-item rule of every dataset kind (split.hpp): even positions train, odd test.
+  SplitSpec spec;
+  spec.part = split == CloudSplit::Train ? SplitPart::Train : split == CloudSplit::Test ? SplitPart::Test : SplitPart::All;
+  const std::vector<std::string> none(dataset.items.size());
   std::vector<CloudItem> out;
-  for (std::size_t i = 0; i < dataset.items.size(); ++i) {
-    const bool train = i % 2 == 0;
-    if (split == CloudSplit::All || (split == CloudSplit::Train) == train) out.push_back(dataset.items[i]);
-  }
+  for (std::size_t i : splitPositions(none, none, spec)) out.push_back(dataset.items[i]);
   return out;
 }
 
