@@ -28,6 +28,7 @@ void registerSynthSceneCommand(CLI::App& synth, Context& ctx);  // `sylva synth 
 void registerDemoCommand(CLI::App& app, Context& ctx);
 void registerSegmentCommand(CLI::App& app, Context& ctx);
 void registerBenchCommand(CLI::App& app, Context& ctx);
+void registerDatasetCommand(CLI::App& app, Context& ctx);  // `sylva dataset info`
 
 // The "bench" parent command: returns the existing one or creates it, so several files can add
 // `sylva bench <stage>` subcommands (bench_command.cpp).

@@ -49,6 +49,7 @@ int main(int argc, char** argv) {
   sylva::cli::registerBenchSpreadingCommand(app, ctx);
   sylva::cli::registerBenchStructureCommand(app, ctx);
   sylva::cli::registerTrainSpreadingCommand(app, ctx);
+  sylva::cli::registerDatasetCommand(app, ctx);
   app.require_subcommand(1);
 
   try {
