@@ -42,9 +42,13 @@ constexpr KindEntry kKinds[] = {
     {"synthetic", openSynthetic, detail::loadImageFrame, "sylva synth output"},
 };
 
-const KindEntry& findKind(const std::string& kind, const std::string& spec) {
+const KindEntry* lookupKind(const std::string& kind) {
   for (const KindEntry& k : kKinds)
-    if (kind == k.name) return k;
+    if (kind == k.name) return &k;
+  return nullptr;
+}
+
+[[noreturn]] void throwUnknownKind(const std::string& kind, const std::string& spec) {
   std::string known;
   for (const KindEntry& k : kKinds) known += (known.empty() ? "" : ", ") + std::string(k.name) + ":";
   throw Error(spec, "unknown frame dataset kind '" + kind + "' (known: " + known + ")");
@@ -72,22 +76,38 @@ FrameDataset openFrameDataset(std::string_view specView) {
   }
   const std::string kind = spec.substr(0, colon);
   const std::string rest = spec.substr(colon + 1);
-  const KindEntry& entry = findKind(kind, spec);
+  const KindEntry* entry = lookupKind(kind);
   if (rest.empty()) throw Error(spec, "missing folder after '" + kind + ":'");
-  FrameDataset ds = entry.open(rest);
+  FrameDataset ds;
+  if (entry != nullptr) {
+    ds = entry->open(rest);
+  } else {
+    // An image dataset kind that io::openDataset() knows but this table does not (one added to
+    // io/dataset.cpp later) is read through it, as cwfid: and csv: are.
+    try {
+      ds = detail::openImageFrames(kind, rest);
+    } catch (const Error& e) {
+      // openDataset() names the whole spec when it does not know the kind either.
+      if (e.subject() == spec) throwUnknownKind(kind, spec);
+      throw;
+    }
+  }
   ds.spec = spec;
   ds.kind = kind;
   std::sort(ds.items.begin(), ds.items.end(), [](const FrameItem& a, const FrameItem& b) { return a.id < b.id; });
   for (std::size_t i = 1; i < ds.items.size(); ++i)
     if (ds.items[i].id == ds.items[i - 1].id) throw Error(spec, "duplicate item id '" + ds.items[i].id + "'");
-  if (ds.items.empty()) throw Error(ds.root.string(), "no " + std::string(entry.what) + " items found");
+  if (ds.items.empty())
+    throw Error(ds.root.string(), "no " + std::string(entry ? entry->what : kind.c_str()) + " items found");
   return ds;
 }
 
 Frame loadFrame(const FrameDataset& dataset, const FrameItem& item, SensorSet wanted) {
   Frame frame;
   frame.id = item.id;
-  findKind(dataset.kind, dataset.spec).load(dataset, item, wanted & item.sensors, frame);
+  // Kinds outside the table were opened through io::openDataset() (image datasets).
+  const KindEntry* entry = lookupKind(dataset.kind);
+  (entry ? entry->load : detail::loadImageFrame)(dataset, item, wanted & item.sensors, frame);
   return frame;
 }
 

@@ -36,7 +36,9 @@ TEST(FrameDataset, KnowsEveryKind) {
   const auto kinds = frameDatasetKinds();
   for (const char* k : {"sim", "rellis", "kitti", "semantickitti", "camvid", "cwfid", "csv", "synthetic", "oakland"})
     EXPECT_NE(std::find(kinds.begin(), kinds.end(), k), kinds.end()) << k;
-  EXPECT_THROW(openFrameDataset("nuscenes:/tmp"), Error);
+  const std::string unknown = errorOf([] { openFrameDataset("nuscenes:/tmp"); });
+  EXPECT_NE(unknown.find("nuscenes:/tmp: unknown frame dataset kind 'nuscenes' (known: camvid:, csv:"), std::string::npos)
+      << unknown;
   EXPECT_THROW(openFrameDataset("kitti:"), Error);
   EXPECT_THROW(openFrameDataset("kitti:/nonexistent/folder"), Error);
 }

@@ -16,7 +16,8 @@
 //   camvid:DIR         any of DIR/{train,val,test}/NAME.png with labels in DIR/{train,val,test}annot/;
 //                      ids "SUBSET/NAME", subset = the folder, group = the clip prefix (0016E5).
 //   cwfid:DIR, csv:FILE, synthetic:DIR   the image datasets of io/dataset.hpp (one camera "image",
-//                      vegetation truth); oakland:DIR the cloud dataset of io/cloud_dataset.hpp.
+//                      vegetation truth), and any other image kind openDataset() accepts;
+//                      oakland:DIR the cloud dataset of io/cloud_dataset.hpp.
 //
 // Contract
 // - Listing (openFrameDataset) looks at file names only: no sensor file is opened. An item's
@@ -74,7 +75,8 @@ struct FrameDataset {
   std::shared_ptr<const Ontology> pixelOntology, pointOntology;
 };
 
-// Dataset kinds openFrameDataset() accepts, sorted.
+// Dataset kinds of the frame table, sorted (image kinds added to io::openDataset() later are
+// accepted too, without being listed here).
 std::vector<std::string> frameDatasetKinds();
 
 FrameDataset openFrameDataset(std::string_view spec);
