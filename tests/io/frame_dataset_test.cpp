@@ -172,6 +172,10 @@ TEST(FrameDataset, ImageAndCloudDatasetsAreFrameDatasetsToo) {
   const FrameDataset clouds = openFrameDataset(spec("oakland", "oakland"));
   const CloudDataset oldClouds = openCloudDataset(spec("oakland", "oakland"));
   ASSERT_EQ(clouds.items.size(), oldClouds.items.size());
+  // The rule the cloud commands always used: even positions train, odd positions test.
+  const auto trainClouds = splitItems(oldClouds, CloudSplit::Train);
+  ASSERT_EQ(trainClouds.size(), (oldClouds.items.size() + 1) / 2);
+  for (std::size_t i = 0; i < trainClouds.size(); ++i) EXPECT_EQ(trainClouds[i].id, oldClouds.items[2 * i].id);
   for (CloudSplit s : {CloudSplit::All, CloudSplit::Train, CloudSplit::Test}) {
     const auto a = splitItems(oldClouds, s);
     const auto b = splitItems(clouds, parseSplitSpec(toString(s)));
