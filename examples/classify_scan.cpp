@@ -15,7 +15,7 @@
 
 #include "sylva/core/error.hpp"
 #include "sylva/io/frame_dataset.hpp"
-#include "sylva/io/range_image.hpp"
+#include "sylva/io/sweep_range_image.hpp"
 #include "sylva/terrain/structure_classifier.hpp"
 
 int main(int argc, char** argv) {
@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
     if (scan == nullptr) throw sylva::Error(item->id, "item has no lidar scan");
 
     sylva::PointCloud cloud = scan->cloud;
-    if (scan->order == sylva::ScanOrder::OusterColumnMajor) cloud = sylva::io::ousterRangeImage(cloud).organised;
+    if (scan->order == sylva::ScanOrder::OusterColumnMajor) cloud = sylva::io::rangeImageOf(*scan).organised;
 
     const sylva::terrain::CloudClassification result = model.classify(cloud);
     const auto& names = result.classNames;
