@@ -42,7 +42,10 @@
 // Determinism: the same (image, effect, params, seed) give bit-identical output on any machine and
 // thread count — shapes come from one std::mt19937_64 stream per call, per-pixel noise from a
 // counter-based hash of seed, band and pixel index (sensor_model.hpp).
-// Cost: O(pixels · bands) plus a few Gaussian blurs; a 1296x966 CWFID frame takes ~0.1 s.
+// Cost: O(pixels · bands), plus for shadow / shining a coverage quantile (nth_element) and one
+// Gaussian blur of the penumbra (σ = penumbra · width). Measured on a 1296x966 CWFID frame on the
+// shared 2-core machine at load average ≈ 14: under 80 ms, over 32 ms, shadow 0.27 s, shining
+// 0.68 s (docs/benchmarks.md, "vegetation — re-lit CWFID").
 #pragma once
 
 #include <array>
