@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
@@ -42,14 +43,14 @@ constexpr FieldRange kRanges[] = {
     {"glintStrength", &RelightParams::glintStrength, 0.0, 16.0, false, false},
 };
 
+std::string compact(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", v);
+  return text;
+}
+
 std::string rangeText(const FieldRange& r) {
-  auto num = [](double v) {
-    std::string s = std::to_string(v);
-    s.erase(s.find_last_not_of('0') + 1);
-    if (!s.empty() && s.back() == '.') s.pop_back();
-    return s;
-  };
-  return std::string(r.loOpen ? "(" : "[") + num(r.lo) + ", " + num(r.hi) + (r.hiOpen ? ")" : "]");
+  return std::string(r.loOpen ? "(" : "[") + compact(r.lo) + ", " + compact(r.hi) + (r.hiOpen ? ")" : "]");
 }
 
 // A smooth random field in [0, 1]: uniform values on a grid of `cell` pixels, bicubic upsampling.
@@ -232,7 +233,7 @@ void RelightParams::validate() const {
     const bool below = r.loOpen ? !(v > r.lo) : !(v >= r.lo);
     const bool above = r.hiOpen ? !(v < r.hi) : !(v <= r.hi);
     if (!std::isfinite(v) || below || above)
-      throw Error(std::string("relight.") + r.name, "must be in " + rangeText(r) + ", got " + std::to_string(v));
+      throw Error(std::string("relight.") + r.name, "must be in " + rangeText(r) + ", got " + compact(v));
   }
 }
 
