@@ -139,6 +139,22 @@ TEST_F(RelightCli, SameSeedSameBytesOtherSeedOtherBytesAndEvalReadsIt) {
     EXPECT_NE(e.out.find(group), std::string::npos) << e.out;
 }
 
+TEST_F(RelightCli, SixteenBitInputStaysSixteenBit) {
+  cv::Mat red(12, 16, CV_16UC1, cv::Scalar(20000)), nir(12, 16, CV_16UC1, cv::Scalar(40000));
+  ASSERT_TRUE(cv::imwrite(path("p_red.png"), red));
+  ASSERT_TRUE(cv::imwrite(path("p_nir.png"), nir));
+  std::ofstream(path("p.csv")) << "id,layout,files\np,red+nir,p_red.png;p_nir.png\n";
+  const CliResult r = run({"relight", "--dataset", "csv:" + path("p.csv"), "--effects", "over", "--out", path("o"), "-q"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const io::Dataset ds = io::openDataset("csv:" + path("o") + "/over-exposure/manifest.csv");
+  ASSERT_EQ(ds.items.size(), 1u);
+  EXPECT_TRUE(ds.items[0].truth.empty());
+  const MultispectralImage img = io::loadItemImage(ds.items[0]);
+  EXPECT_EQ(img.sourceMax(), 65535.0);
+  EXPECT_NEAR(cv::mean(img.band(Band::Red))[0], 2.5 * 20000, 1.0);  // gain 2.5, below full scale
+  EXPECT_EQ(cv::mean(img.band(Band::Nir))[0], 65535.0);              // 2.5 x 40000 clips
+}
+
 TEST_F(RelightCli, ReplacesAnEarlierOutputButNoOtherFolder) {
   const std::string spec = writeTwoItemDataset();
   ASSERT_EQ(run({"relight", "--dataset", spec, "--effects", "under,over", "--out", path("o"), "-q"}).code, 0);
