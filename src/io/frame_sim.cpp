@@ -242,7 +242,9 @@ FrameDataset openSimFrames(const std::string& rest) {
   }
   const bool nested = runs.size() > 1 || runs.front() != ds.root;
   for (const fs::path& run : runs) {
-    const std::string name = run == ds.root ? fs::absolute(run).lexically_normal().filename().string() : run.filename().string();
+    fs::path named = fs::absolute(run).lexically_normal();
+    if (named.filename().empty()) named = named.parent_path();  // "sim:DIR/" names DIR too
+    const std::string name = named.filename().string();
     listRun(run, name, nested, ds);
   }
   // Every run of one simulator shares the class table; the first run's copy names it.

@@ -33,10 +33,12 @@ TEST(SimFrames, EverySensorOfEveryRunThroughOneApi) {
   synth(dir / "runs/seed4", "--seed 4 --sensors camera,lidar --frames 2 --size 64x48");
   synth(dir / "runs/seed5", "--seed 5 --sensors camera,lidar,multicam,stereo --frames 1 --size 64x48 --wind 0");
 
-  // One run alone: ids are the frame numbers.
+  // One run alone: ids are the frame numbers, the group is the run folder (trailing '/' or not).
   const FrameDataset one = openFrameDataset("sim:" + (dir / "runs/seed4").string());
   ASSERT_EQ(one.items.size(), 2u);
   EXPECT_EQ(one.items[0].id, "0000");
+  EXPECT_EQ(one.items[0].group, "seed4");
+  EXPECT_EQ(openFrameDataset("sim:" + (dir / "runs/seed4/").string()).items[0].group, "seed4");
   EXPECT_EQ(one.items[1].sensors, Sensor::Camera | Sensor::Lidar | Sensor::Truth | Sensor::Calibration)
       << toString(one.items[1].sensors);
 
