@@ -32,6 +32,13 @@ TEST_F(DatasetCli, CheckLoadsEveryItemAndReportsABadOneOnOneLine) {
   EXPECT_NE(r.out.find("000002  "), std::string::npos) << "items after the bad one are still checked";
 }
 
+TEST_F(DatasetCli, HelpListsTheKindsAndExamples) {
+  const CliResult r = run({"dataset", "info", "--help"});
+  EXPECT_EQ(r.code, 0) << r.err;
+  for (const char* text : {"Examples:", "sim:", "semantickitti:", "camvid:", "@sectors=N"})
+    EXPECT_NE(r.out.find(text), std::string::npos) << text << "\n" << r.out;
+}
+
 TEST_F(DatasetCli, BadSpecAndBadSplitFailWithOneLine) {
   CliResult r = run({"dataset", "info", "--dataset", "nosuch:" + path("x")});
   EXPECT_EQ(r.code, 1);
@@ -43,6 +50,7 @@ TEST_F(DatasetCli, BadSpecAndBadSplitFailWithOneLine) {
   r = run({"dataset", "info", "--dataset", "kitti:" + path("."), "--split", "train@azimuth"});
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("sylva: error: --split: "), std::string::npos) << r.err;
+  EXPECT_EQ(r.errorLines().size(), 1u) << r.err;
 }
 
 }  // namespace
