@@ -33,6 +33,20 @@ const std::vector<std::pair<std::string, std::string>>& runFiles() {
   return files;
 }
 
+// The multi-file parts: role -> (prefix, suffix) of the file name around the frame number.
+using PartFile = std::pair<std::string, std::pair<std::string, std::string>>;
+const std::vector<std::vector<PartFile>>& partFiles() {
+  static const std::vector<std::vector<PartFile>> parts = {
+      {{"camera.rgb", {"camera_", "_rgb.png"}}, {"camera.nir", {"camera_", "_nir.png"}}},
+      {{"stereo.left", {"stereo_", "_left.png"}}, {"stereo.right", {"stereo_", "_right.png"}}},
+      {{"pmd.a1", {"multicam_", "_pmd_a1.tiff"}},
+       {"pmd.a2", {"multicam_", "_pmd_a2.tiff"}},
+       {"pmd.a3", {"multicam_", "_pmd_a3.tiff"}},
+       {"pmd.a4", {"multicam_", "_pmd_a4.tiff"}}},
+  };
+  return parts;
+}
+
 bool isRun(const fs::path& dir) {
   std::error_code ec;
   if (fs::is_regular_file(dir / "ontology.csv", ec)) return true;
@@ -78,6 +92,16 @@ void listRun(const fs::path& dir, const std::string& runName, bool prefixIds, Fr
   for (auto& [k, item] : frames) {
     char number[16];
     std::snprintf(number, sizeof number, "%04d", k);
+    // A part written as several files (rgb + nir, left + right, A1..A4) with one file missing is
+    // a partial item: listing the missing file by its expected name makes loading fail naming it.
+    const std::string n(number);
+    for (const auto& files : partFiles()) {
+      bool any = false;
+      for (const auto& [role, suffix] : files) any = any || hasRole(item, role);
+      if (!any) continue;
+      for (const auto& [role, suffix] : files)
+        if (!hasRole(item, role)) item.files[role] = dir / (suffix.first + n + suffix.second);
+    }
     item.id = prefixIds ? runName + "/" + number : std::string(number);
     item.group = runName;
     item.frameIndex = k;

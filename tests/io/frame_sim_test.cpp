@@ -133,6 +133,13 @@ TEST(SimFrames, EverySensorOfEveryRunThroughOneApi) {
   fs::resize_file(dir / "runs/seed4/lidar_0000.label", 8);
   err = errorOf([&] { loadFrame(ds, ds.items[0], Sensor::Lidar | Sensor::Truth); });
   EXPECT_NE(err.find("lidar_0000.label"), std::string::npos) << err;
+  // A partial camera (the NIR file of a frame gone): the frame still lists the camera, and loading
+  // it names the missing file.
+  fs::remove(dir / "runs/seed4/camera_0001_nir.png");
+  const FrameDataset partial = openFrameDataset("sim:" + (dir / "runs").string());
+  ASSERT_TRUE(partial.items[1].sensors.has(Sensor::Camera));
+  err = errorOf([&] { loadFrame(partial, partial.items[1], Sensor::Camera); });
+  EXPECT_NE(err.find("camera_0001_nir.png: file not found"), std::string::npos) << err;
   // A folder with no run in it.
   fs::create_directories(dir / "empty/sub");
   EXPECT_THROW(openFrameDataset("sim:" + (dir / "empty").string()), Error);
