@@ -33,10 +33,12 @@ TEST(SimFrames, EverySensorOfEveryRunThroughOneApi) {
   synth(dir / "runs/seed4", "--seed 4 --sensors camera,lidar --frames 2 --size 64x48");
   synth(dir / "runs/seed5", "--seed 5 --sensors camera,lidar,multicam,stereo --frames 1 --size 64x48 --wind 0");
 
-  // One run alone: ids are the frame numbers.
+  // One run alone: ids are the frame numbers, the group is the run folder (trailing '/' or not).
   const FrameDataset one = openFrameDataset("sim:" + (dir / "runs/seed4").string());
   ASSERT_EQ(one.items.size(), 2u);
   EXPECT_EQ(one.items[0].id, "0000");
+  EXPECT_EQ(one.items[0].group, "seed4");
+  EXPECT_EQ(openFrameDataset("sim:" + (dir / "runs/seed4/").string()).items[0].group, "seed4");
   EXPECT_EQ(one.items[1].sensors, Sensor::Camera | Sensor::Lidar | Sensor::Truth | Sensor::Calibration)
       << toString(one.items[1].sensors);
 
@@ -131,6 +133,13 @@ TEST(SimFrames, EverySensorOfEveryRunThroughOneApi) {
   fs::resize_file(dir / "runs/seed4/lidar_0000.label", 8);
   err = errorOf([&] { loadFrame(ds, ds.items[0], Sensor::Lidar | Sensor::Truth); });
   EXPECT_NE(err.find("lidar_0000.label"), std::string::npos) << err;
+  // A partial camera (the NIR file of a frame gone): the frame still lists the camera, and loading
+  // it names the missing file.
+  fs::remove(dir / "runs/seed4/camera_0001_nir.png");
+  const FrameDataset partial = openFrameDataset("sim:" + (dir / "runs").string());
+  ASSERT_TRUE(partial.items[1].sensors.has(Sensor::Camera));
+  err = errorOf([&] { loadFrame(partial, partial.items[1], Sensor::Camera); });
+  EXPECT_NE(err.find("camera_0001_nir.png: file not found"), std::string::npos) << err;
   // A folder with no run in it.
   fs::create_directories(dir / "empty/sub");
   EXPECT_THROW(openFrameDataset("sim:" + (dir / "empty").string()), Error);
