@@ -1,4 +1,5 @@
 #include "sylva/io/dataset.hpp"
+#include "sylva/io/weednet_dataset.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -355,10 +356,13 @@ Dataset openDataset(std::string_view spec) {
     requireFolder(rest);
     ds = openManifest(fs::path(rest) / "manifest.csv", "synthetic");
     ds.root = rest;
+  } else if (kind == "weednet") {
+    if (rest.empty()) throw Error(s, "missing folder after 'weednet:'");
+    ds = openWeednet(rest);
   } else if (endsWith(s, ".csv")) {
     ds = openManifest(s, "csv");
   } else {
-    throw Error(s, "unknown dataset spec (use cwfid:<dir>, csv:<file>, synthetic:<dir> or a .csv path)");
+    throw Error(s, "unknown dataset spec (use cwfid:<dir>, weednet:<dir>, csv:<file>, synthetic:<dir> or a .csv path)");
   }
   ds.spec = s;
   return ds;

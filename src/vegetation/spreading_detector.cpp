@@ -12,6 +12,7 @@
 #include "sylva/core/error.hpp"
 #include "sylva/features/color.hpp"
 #include "sylva/spectral/threshold.hpp"
+#include "sylva/vegetation/spreading_exposure.hpp"
 
 namespace sylva::vegetation {
 namespace {
@@ -260,18 +261,25 @@ std::vector<unsigned char> visionSpread(const SpreadingGraph& g, const std::vect
 // ---- detector -----------------------------------------------------------------------------------
 SpreadingDetector::SpreadingDetector(SpreadingParams params) : params_(std::move(params)) { params_.validate(); }
 
-SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& image, SpreadingTimings* ms) const {
+SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, SpreadingTimings* ms) const {
   const SpreadingParams& p = params_;
-  if (image.empty()) throw Error("image", "is empty");
+  if (source.empty()) throw Error("image", "is empty");
   SpreadingInputs in;
   SpreadingTimings local;
   SpreadingTimings& t = ms ? *ms : local;
 
-  // Step 1: the index maps and thresholds.
+  // Step 1: exposure normalisation, the index maps and thresholds. Every stage below reads the
+  // normalised frame; the ratio indices are the same on it as on the source.
   auto t0 = Clock::now();
   SeedSource src = p.seedSource;
   if (src == SeedSource::Auto)
-    src = (image.has(Band::Red) && image.has(Band::Nir)) ? SeedSource::NdviMndvi : SeedSource::RgbIndex;
+    src = (source.has(Band::Red) && source.has(Band::Nir)) ? SeedSource::NdviMndvi : SeedSource::RgbIndex;
+  if (src == SeedSource::RgbIndex && !hasRgb(source))
+    throw Error("image", "the spreading detector needs red + nir, or red + green + blue for the RGB-only mode");
+  const ExposureNormalised exposure = normaliseExposure(source, p, src == SeedSource::RgbIndex);
+  const MultispectralImage& image = exposure.image;
+  in.exposureGain = exposure.gain;
+  in.undecided = exposure.undecided;
   if (src == SeedSource::NdviMndvi) {
     in.seedIndex = spectral::computeIndex(spectral::IndexKind::Ndvi, image, p.indexParams);
     if (p.useMndvi) in.seedIndex2 = spectral::computeIndex(spectral::IndexKind::Mndvi, image, p.indexParams);
@@ -280,10 +288,16 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& image, Spre
     in.eUp = p.etaUp;
     in.eLow = p.etaLow;
   } else {
-    if (!hasRgb(image))
-      throw Error("image", "the spreading detector needs red + nir, or red + green + blue for the RGB-only mode");
     in.rgbOnly = true;
     in.seedIndex = spectral::computeIndex(p.rgbIndex, image, p.indexParams);
+  }
+  // Undecided (clipped) pixels have no index value: they neither seed nor enter the thresholds.
+  if (!in.undecided.empty()) {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    in.seedIndex.setTo(nan, in.undecided);
+    if (!in.seedIndex2.empty()) in.seedIndex2.setTo(nan, in.undecided);
+  }
+  if (in.rgbOnly) {
     if (p.rgbThreshold == RgbThreshold::Fixed) {
       in.tUp = p.rgbTauUp;
       in.tLow = p.rgbTauLow;
@@ -358,6 +372,8 @@ SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTi
   SpreadingTimings& t = ms ? *ms : local;
   r.rgbOnly = in.rgbOnly;
   r.lighting = in.lighting;
+  r.exposureGain = in.exposureGain;
+  r.undecidedPixels = in.undecided.empty() ? 0 : cv::countNonZero(in.undecided);
   r.superpixels = in.superpixels;
   r.textureConfidence = in.textureConfidence;
   r.spreadScaleUsed = (p.autoSpreadScale && in.lighting == Lighting::Harsh) ? p.spreadScaleHarsh : p.spreadScale;
@@ -389,6 +405,7 @@ SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTi
   for (int y = 0; y < rows; ++y) {
     const float* a = in.seedIndex.ptr<float>(y);
     const float* b = two ? in.seedIndex2.ptr<float>(y) : nullptr;
+    const unsigned char* und = in.undecided.empty() ? nullptr : in.undecided.ptr<unsigned char>(y);
     std::uint16_t* e = enter.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(cols);
     for (int x = 0; x < cols; ++x) {
       const float va = a[x], vb = b ? b[x] : 0.0f;
@@ -404,6 +421,7 @@ SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTi
         }
         k = lo;
       }
+      if (und && und[x]) k = p.clippedFollowVision ? 1 : rounds + 1;
       e[x] = static_cast<std::uint16_t>(k);
       ++enterCount[static_cast<std::size_t>(k)];
     }

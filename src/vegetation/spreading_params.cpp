@@ -42,6 +42,10 @@ std::vector<std::pair<std::string, Field>> fields(SpreadingParams& p) {
       {"useMndvi", &p.useMndvi},
       {"indexParams.mndviEpsilon", &p.indexParams.mndviEpsilon},
       {"indexParams.mndviFullScale", &p.indexParams.mndviFullScale},
+      {"exposureNormalise", &p.exposureNormalise},
+      {"exposureReference", &p.exposureReference},
+      {"clipLevel", &p.clipLevel},
+      {"clippedFollowVision", &p.clippedFollowVision},
       {"rgbIndex", EnumField<IndexKind>{&p.rgbIndex,
                                         {{"exg", IndexKind::ExG},
                                          {"exgr", IndexKind::ExGR},
@@ -190,6 +194,9 @@ void SpreadingParams::validate() const {
         "rgbIndex", "must be exg, exgr, vari or gli (an RGB index where higher means vegetation)");
   check(finite(rgbTauUp), "rgbTauUp", "must be a finite number");
   check(finite(rgbTauLow) && rgbTauLow <= rgbTauUp, "rgbTauLow", "must be finite and <= rgbTauUp");
+  check(finite(exposureReference) && exposureReference > 0.0 && exposureReference <= 1.0, "exposureReference",
+        "must be in (0, 1] (a normalised brightness)");
+  check(finite(clipLevel) && clipLevel > 0.0 && clipLevel <= 1.0, "clipLevel", "must be in (0, 1] (of full scale)");
   check(finite(spreadScale) && spreadScale >= 0.0, "spreadScale", "must be >= 0 (c of §6.4)");
   check(finite(spreadScaleHarsh) && spreadScaleHarsh >= 0.0, "spreadScaleHarsh", "must be >= 0");
   check(finite(saturatedLevel) && saturatedLevel > 0.0 && saturatedLevel <= 1.0, "saturatedLevel", "must be in (0, 1]");

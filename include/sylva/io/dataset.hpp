@@ -4,6 +4,7 @@
 // Dataset specs accepted by openDataset():
 //   cwfid:<dir>      CWFID: <dir>/images/NNN_image.png (layout "cwfid"), truth <dir>/masks/NNN_mask.png
 //                    with 0 = vegetation; ids "NNN"; without a masks/ folder items have no truth
+//   weednet:<dir>    weedNet RGB images with crop/weed labels (io/weednet_dataset.hpp)
 //   csv:<file>       a CSV manifest (below); a bare path ending in .csv means the same
 //   synthetic:<dir>  <dir>/manifest.csv as written by `sylva synth`
 //

@@ -5,6 +5,12 @@
 //   only (RGB-only mode, seeds from an RGB index). Values in source units; everything below uses
 //   normalised values (value / sourceMax) except MNDVI, which works on 8-bit digital numbers as
 //   spectral/indices.hpp documents (the thresholds of §6.4 were fitted on them).
+// - Exposure invariance (exposureNormalise, default on; spreading_exposure.hpp): every stage runs on
+//   the frame scaled by exposureReference / (its median band mean). A frame multiplied by any gain
+//   a > 0 that clips no sample therefore gives the same superpixels, texture, colour term, MNDVI,
+//   lighting check and mask (up to float rounding; sensor noise and quantisation of a darkened
+//   frame are of course not undone). NDVI and the RGB indices are band ratios, invariant anyway.
+//   Clipped samples carry no ratio information: see spreading_exposure.hpp for the rule.
 // - Steps (docs/methods.md "## vegetation — spreading detector" lists every reading we chose):
 //   1. SEEDS = {NDVI >= tauUp && MNDVI >= etaUp} (RGB-only: index >= t_up); sVeg = SEEDS.
 //   2. Felzenszwalb–Huttenlocher superpixels of the colour bands; unstructured-texture confidence
@@ -78,6 +84,20 @@ struct SpreadingParams {
   // active NIR light source "the MNDVI is no longer useful" — e.g. CWFID's passive camera.
   bool useMndvi = true;
   spectral::IndexParams indexParams;  // MNDVI ε and digital-number scale (spectral/indices.hpp)
+
+  // Exposure normalisation (spreading_exposure.hpp): before every stage that uses absolute
+  // intensity (MNDVI, lighting check, superpixels, texture, colour term), every band is scaled by
+  // exposureReference / s, s = the frame's median band mean (normalised units). Default 0.29: the
+  // median of s over CWFID's even half (per image 0.265–0.302), so a normally exposed CWFID frame
+  // keeps a gain within 0.9–1.1 (docs/methods.md "Exposure invariance").
+  bool exposureNormalise = true;
+  double exposureReference = 0.29;
+  // A sample >= clipLevel · sourceMax is clipped. Pixels whose seed index depends on a clipped
+  // band it falls with (red + NIR: red; RGB: red or blue) are spectrally undecided: never
+  // seeds and never vegetation, or with clippedFollowVision vegetation when their node is in VbS
+  // (off: on CWFID at gain 2.5 the soil clips in red, and spreading into it cost 0.34 mean IoU).
+  double clipLevel = 1.0;
+  bool clippedFollowVision = false;
 
   // RGB-only mode (not in the dissertation): ExG (Woebbecke 1995) or ExGR (Meyer & Neto 2008).
   spectral::IndexKind rgbIndex = spectral::IndexKind::ExG;
@@ -182,6 +202,8 @@ struct SpreadingResult {
   double spreadScaleUsed = 0;
   Lighting lighting = Lighting::Good;
   bool rgbOnly = false;      // seeds came from the RGB index
+  double exposureGain = 1;   // gain of the exposure normalisation (spreading_exposure.hpp)
+  int undecidedPixels = 0;   // clipped, spectrally undecided pixels
   double tauFinal = 0, etaFinal = 0;  // thresholds of the last step 5 (RGB mode: t, NaN)
   std::vector<double> addedRatio;     // step 7 ratio per iteration
   SpreadingTimings ms;
@@ -199,6 +221,8 @@ struct SpreadingInputs {
   cv::Mat textureConfidence;
   bool rgbOnly = false;
   Lighting lighting = Lighting::Good;
+  double exposureGain = 1;  // gain of the exposure normalisation
+  cv::Mat undecided;        // CV_8UC1, 255 = spectrally undecided (clipped); empty when none
 };
 
 // The spreading graph (nodes with features, CSR adjacency), as the vision-based step sees it.

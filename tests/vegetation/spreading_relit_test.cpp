@@ -1,0 +1,84 @@
+// Robustness of the spreading detector on re-lit real CWFID frames (issue 11): under-exposure,
+// over-exposure, shadow and shining versions of the odd-numbered half of CWFID (the shipped
+// parameters were learned on the even half), at strengths and seeds fixed here and not tuned on.
+// Per group: spreading's mean pixel IoU >= the group floor and >= NDVI >= 0.3 on the same frames.
+// The normal-light floor over all 40 images is SpreadingCwfid.MeanPixelIouFloor.
+//
+// Named CwfidRelit* so the sanitizer pass of .ci/run excludes it (three frames, two seeds each; 24 detector runs).
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "relit_frames.hpp"
+#include "sylva/eval/binary_metrics.hpp"
+#include "sylva/io/dataset.hpp"
+#include "sylva/spectral/indices.hpp"
+#include "sylva/spectral/threshold.hpp"
+#include "sylva/vegetation/spreading_detector.hpp"
+#include "test_data.hpp"
+
+namespace sylva::vegetation {
+namespace {
+
+struct GroupScore {
+  double spreading = 0, ndvi = 0;
+};
+
+using Relight = std::function<MultispectralImage(const MultispectralImage&, std::uint64_t seed)>;
+
+// Mean IoU over the odd-half frames listed, each re-lit with two seeds.
+GroupScore scoreGroup(const io::Dataset& ds, const std::vector<std::size_t>& which, const Relight& relight,
+                      const SpreadingDetector& det) {
+  const int n = static_cast<int>(which.size()) * 2;
+  std::vector<double> sp(static_cast<std::size_t>(n)), nd(static_cast<std::size_t>(n));
+  cv::parallel_for_(cv::Range(0, n), [&](const cv::Range& range) {
+    for (int k = range.start; k < range.end; ++k) {
+      const io::DatasetItem& item = ds.items[which[static_cast<std::size_t>(k / 2)]];
+      const MultispectralImage img = io::loadItemImage(item);
+      const cv::Mat truth = io::loadItemTruth(item, img.size());
+      const MultispectralImage lit = relight(img, 101 + static_cast<std::uint64_t>(k));
+      sp[static_cast<std::size_t>(k)] = eval::comparePixels(det.detect(lit).mask, truth).iou();
+      const cv::Mat ndvi = spectral::computeIndex(spectral::IndexKind::Ndvi, lit);
+      nd[static_cast<std::size_t>(k)] = eval::comparePixels(spectral::thresholdMask(ndvi, 0.3), truth).iou();
+    }
+  });
+  GroupScore g;
+  for (int k = 0; k < n; ++k) {
+    g.spreading += sp[static_cast<std::size_t>(k)] / n;
+    g.ndvi += nd[static_cast<std::size_t>(k)] / n;
+  }
+  return g;
+}
+
+TEST(CwfidRelit, SpreadingHoldsItsFloorAndBeatsNdviInEveryGroup) {
+  SYLVA_REQUIRE_DATA("cwfid");
+  const io::Dataset ds = io::openDataset("cwfid:" + test::dataPath("cwfid").string());
+  ASSERT_EQ(ds.items.size(), 40u);
+  const std::vector<std::size_t> which = {1, 15, 29};  // three frames of the odd (held-out) half
+  const SpreadingDetector det(loadSpreadingParams(test::sourceDir() / "data/params/spreading_cwfid.json"));
+  struct Group {
+    std::string name;
+    double floor;
+    Relight relight;
+  };
+  const std::vector<Group> groups = {
+      {"under-exposure", 0.80, [](const MultispectralImage& m, std::uint64_t s) { return test::underExposed(m, 0.3, 1.0, s); }},
+      {"over-exposure", 0.80, [](const MultispectralImage& m, std::uint64_t s) { return test::overExposed(m, 2.2, 1.0, s); }},
+      {"shining", 0.80, [](const MultispectralImage& m, std::uint64_t s) { return test::shining(m, 1.5, 60, 220.0, s); }},
+      {"shadow", 0.70, [](const MultispectralImage& m, std::uint64_t s) { return test::shadowed(m, 0.5, 0.5, s); }},
+  };
+  for (const Group& g : groups) {
+    const GroupScore s = scoreGroup(ds, which, g.relight, det);
+    RecordProperty(g.name + "_spreading", std::to_string(s.spreading));
+    RecordProperty(g.name + "_ndvi", std::to_string(s.ndvi));
+    EXPECT_GE(s.spreading, g.floor) << g.name;
+    EXPECT_GE(s.spreading, s.ndvi) << g.name << ": must not fall behind NDVI >= 0.3";
+  }
+}
+
+}  // namespace
+}  // namespace sylva::vegetation
