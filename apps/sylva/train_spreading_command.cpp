@@ -3,7 +3,7 @@
 // useMndvi = false) by a grid search over the training items, and write a spreading parameter file.
 //
 //   sylva train spreading --dataset D [--layout L] [--params BASE.json] [--set key=value ...]
-//                         [--split all|even|odd] [--step 0.01] [--learn weights,thresholds]
+//                         [--split all|even|odd] [--step 0.01] [--learn index,weights,thresholds]
 //                         [--criterion iou|balanced] [--tau-up LIST] [--tau-low LIST]
 //                         [--eta-up LIST] [--eta-low LIST] [--no-mndvi] --out PARAMS.json
 //
@@ -86,25 +86,43 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
   if (!ctx.quiet)
     std::fprintf(stderr, "train spreading: %zu item(s) of %s (split %s)\n", items.size(), ds.spec.c_str(),
                  o.split.c_str());
-  bool learnWeights = false, learnThresholds = false;
+  bool learnIndex = false, learnWeights = false, learnThresholds = false;
   {
     std::stringstream ss(o.learn);
     std::string part;
     while (std::getline(ss, part, ',')) {
-      if (part == "weights")
+      if (part == "index")
+        learnIndex = true;
+      else if (part == "weights")
         learnWeights = true;
       else if (part == "thresholds")
         learnThresholds = true;
       else
-        throw Error("--learn", "expected weights and/or thresholds, got '" + part + "'");
+        throw Error("--learn", "expected index, weights and/or thresholds, got '" + part + "'");
     }
-    if (!learnWeights && !learnThresholds) throw Error("--learn", "nothing to learn");
+    if (!learnIndex && !learnWeights && !learnThresholds) throw Error("--learn", "nothing to learn");
   }
   if (o.criterion != "iou" && o.criterion != "balanced")
     throw Error("--criterion", "must be iou or balanced, got '" + o.criterion + "'");
   nlohmann::json ids = nlohmann::json::array();
   for (const io::DatasetItem& it : items) ids.push_back(it.id);
   nlohmann::json training = {{"dataset", ds.spec}, {"split", o.split}, {"items", ids}, {"learn", o.learn}};
+  // The RGB-only colour index first: the weights' triples and the threshold grid are read on it.
+  if (learnIndex) {
+    const vegetation::ColourIndexLearningResult r = vegetation::learnColourIndex(items);
+    p.rgbColourIndex = true;
+    p.colourIndex = r.weights;
+    p.validate();
+    training["colour_index"] = {{"r", r.weights.r},
+                                {"g", r.weights.g},
+                                {"brightness", r.weights.brightness},
+                                {"bias", r.weights.bias},
+                                {"plant_samples", r.plantSamples},
+                                {"background_samples", r.backgroundSamples}};
+    if (!ctx.quiet)
+      std::fprintf(stderr, "train spreading: colour index %.3f r %+.3f g %+.3f ln(S/S_med) - %.3f (%zu plant, %zu background samples)\n",
+                   r.weights.r, r.weights.g, r.weights.brightness, r.weights.bias, r.plantSamples, r.backgroundSamples);
+  }
   if (learnWeights) {
     vegetation::WeightLearningOptions wl;
     wl.step = o.step;
@@ -194,7 +212,8 @@ void registerTrainSpreadingCommand(CLI::App& app, Context& ctx) {
   cmd->add_option("--split", o->split, "Items used: all, or every other item (even = 1st, 3rd, ...; odd)")
       ->capture_default_str();
   cmd->add_option("--step", o->step, "Grid step of w1 in [0, 1]")->capture_default_str();
-  cmd->add_option("--learn", o->learn, "What to learn: weights, thresholds or both (comma-separated)")
+  cmd->add_option("--learn", o->learn,
+                  "What to learn: index (RGB-only colour index), weights, thresholds (comma-separated)")
       ->capture_default_str();
   cmd->add_option("--criterion", o->criterion,
                   "Threshold criterion: iou (mean pixel IoU per item) or balanced ((TP rate + TN rate)/2, pooled)")

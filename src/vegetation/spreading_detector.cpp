@@ -52,6 +52,34 @@ std::vector<cv::Mat> helmert(const std::vector<cv::Mat>& planes) {
   return out;
 }
 
+// Every pixel's value replaced by the mean of the finite values of its superpixel (NaN pixels
+// and pixels without a superpixel stay NaN; a region without a finite value gives NaN).
+cv::Mat regionMean(const cv::Mat& values, const Segmentation& seg) {
+  std::vector<double> sum(static_cast<std::size_t>(seg.count), 0.0);
+  std::vector<std::size_t> n(static_cast<std::size_t>(seg.count), 0);
+  for (int y = 0; y < values.rows; ++y) {
+    const float* v = values.ptr<float>(y);
+    const int* l = seg.labels.ptr<int>(y);
+    for (int x = 0; x < values.cols; ++x)
+      if (l[x] >= 0 && std::isfinite(v[x])) {
+        sum[static_cast<std::size_t>(l[x])] += v[x];
+        ++n[static_cast<std::size_t>(l[x])];
+      }
+  }
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  cv::Mat out(values.size(), CV_32F);
+  for (int y = 0; y < values.rows; ++y) {
+    const float* v = values.ptr<float>(y);
+    const int* l = seg.labels.ptr<int>(y);
+    float* o = out.ptr<float>(y);
+    for (int x = 0; x < values.cols; ++x) {
+      const std::size_t r = static_cast<std::size_t>(l[x]);
+      o[x] = (l[x] < 0 || !std::isfinite(v[x]) || n[r] == 0) ? nan : static_cast<float>(sum[r] / static_cast<double>(n[r]));
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<cv::Mat> spreadingChroma(const MultispectralImage& img, const SpreadingParams& p) {
@@ -289,31 +317,14 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, Spr
     in.eLow = p.etaLow;
   } else {
     in.rgbOnly = true;
-    in.seedIndex = spectral::computeIndex(p.rgbIndex, image, p.indexParams);
+    in.seedIndex = p.rgbColourIndex ? colourIndex(image, p.colourIndex)
+                                    : spectral::computeIndex(p.rgbIndex, image, p.indexParams);
   }
   // Undecided (clipped) pixels have no index value: they neither seed nor enter the thresholds.
   if (!in.undecided.empty()) {
     const float nan = std::numeric_limits<float>::quiet_NaN();
     in.seedIndex.setTo(nan, in.undecided);
     if (!in.seedIndex2.empty()) in.seedIndex2.setTo(nan, in.undecided);
-  }
-  if (in.rgbOnly) {
-    if (p.rgbThreshold == RgbThreshold::Fixed) {
-      in.tUp = p.rgbTauUp;
-      in.tLow = p.rgbTauLow;
-    } else {
-      // Otsu splits plant from background; a second Otsu over the plant side picks the confident
-      // (the "chlorophyll-rich") part as seeds.
-      in.tLow = spectral::otsuThreshold(in.seedIndex);
-      cv::Mat upper;
-      cv::compare(in.seedIndex, in.tLow, upper, cv::CMP_GE);
-      try {
-        in.tUp = spectral::otsuThreshold(in.seedIndex, upper);
-      } catch (const Error&) {
-        in.tUp = in.tLow;  // fewer than two distinct values above t_low
-      }
-    }
-    in.eUp = in.eLow = std::numeric_limits<double>::quiet_NaN();
   }
   in.lighting = checkLighting(image, p);
   in.chroma = spreadingChroma(image, p);
@@ -362,6 +373,27 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, Spr
   in.regionTexture = std::move(tex.confidence);
   in.textureConfidence = tex.confidenceMap;
   t.texture += taskMs[1] + msSince(t0);
+  if (in.rgbOnly) {
+    t0 = Clock::now();
+    if (p.regionMeanIndex) in.seedIndex = regionMean(in.seedIndex, in.superpixels);
+    if (p.rgbThreshold == RgbThreshold::Fixed) {
+      in.tUp = p.rgbTauUp;
+      in.tLow = p.rgbTauLow;
+    } else {
+      // Otsu splits plant from background; a second Otsu over the plant side picks the confident
+      // (the "chlorophyll-rich") part as seeds.
+      in.tLow = spectral::otsuThreshold(in.seedIndex);
+      cv::Mat upper;
+      cv::compare(in.seedIndex, in.tLow, upper, cv::CMP_GE);
+      try {
+        in.tUp = spectral::otsuThreshold(in.seedIndex, upper);
+      } catch (const Error&) {
+        in.tUp = in.tLow;  // fewer than two distinct values above t_low
+      }
+    }
+    in.eUp = in.eLow = std::numeric_limits<double>::quiet_NaN();
+    t.seeds += msSince(t0);
+  }
   return in;
 }
 

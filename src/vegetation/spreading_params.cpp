@@ -55,6 +55,12 @@ std::vector<std::pair<std::string, Field>> fields(SpreadingParams& p) {
                                                {{"otsu", RgbThreshold::Otsu}, {"fixed", RgbThreshold::Fixed}}}},
       {"rgbTauUp", &p.rgbTauUp},
       {"rgbTauLow", &p.rgbTauLow},
+      {"rgbColourIndex", &p.rgbColourIndex},
+      {"colourIndex.r", &p.colourIndex.r},
+      {"colourIndex.g", &p.colourIndex.g},
+      {"colourIndex.brightness", &p.colourIndex.brightness},
+      {"colourIndex.bias", &p.colourIndex.bias},
+      {"regionMeanIndex", &p.regionMeanIndex},
       {"spreadScale", &p.spreadScale},
       {"spreadScaleHarsh", &p.spreadScaleHarsh},
       {"autoSpreadScale", &p.autoSpreadScale},
@@ -192,6 +198,8 @@ void SpreadingParams::validate() const {
   check(rgbIndex == spectral::IndexKind::ExG || rgbIndex == spectral::IndexKind::ExGR ||
             rgbIndex == spectral::IndexKind::Vari || rgbIndex == spectral::IndexKind::Gli,
         "rgbIndex", "must be exg, exgr, vari or gli (an RGB index where higher means vegetation)");
+  check(finite(colourIndex.r) && finite(colourIndex.g) && finite(colourIndex.brightness) && finite(colourIndex.bias),
+        "colourIndex", "weights must be finite numbers");
   check(finite(rgbTauUp), "rgbTauUp", "must be a finite number");
   check(finite(rgbTauLow) && rgbTauLow <= rgbTauUp, "rgbTauLow", "must be finite and <= rgbTauUp");
   check(finite(exposureReference) && exposureReference > 0.0 && exposureReference <= 1.0, "exposureReference",

@@ -28,8 +28,9 @@
 namespace sylva::vegetation {
 namespace {
 
-// The issue's floor for the mean pixel IoU over the 40 images.
-constexpr double kMeanIouFloor = 0.87;
+// The floor for the mean pixel IoU over the 40 images (issue 4: 0.87; issue 11: 0.92 after the
+// exposure normalisation).
+constexpr double kMeanIouFloor = 0.92;
 
 SpreadingParams cwfidParams() {
   return loadSpreadingParams(test::sourceDir() / "data/params/spreading_cwfid.json");

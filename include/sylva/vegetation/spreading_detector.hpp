@@ -49,6 +49,7 @@
 #include "sylva/io/dataset.hpp"
 #include "sylva/segmentation/graph_segmentation.hpp"
 #include "sylva/spectral/indices.hpp"
+#include "sylva/vegetation/spreading_colour_index.hpp"
 
 namespace sylva::vegetation {
 
@@ -104,6 +105,13 @@ struct SpreadingParams {
   RgbThreshold rgbThreshold = RgbThreshold::Otsu;
   double rgbTauUp = 0.10;   // Fixed mode, seeds
   double rgbTauLow = 0.02;  // Fixed mode, lower bound of step 5
+  // true: the RGB-only index is the learned linear colour index (spreading_colour_index.hpp) with
+  // these weights instead of rgbIndex (`train spreading --learn index` sets both).
+  bool rgbColourIndex = false;
+  ColourIndexWeights colourIndex;
+  // RGB-only mode: the index of every pixel is replaced by the mean over its superpixel (step 2)
+  // before seeds and step 5 — noisy soil specks and leaf glints take their region's value.
+  bool regionMeanIndex = false;
 
   // Spreading scale c, §6.4: 2.4 in good light, 1.8 under strong shine or shadow. With
   // autoSpreadScale the lighting check below picks one per image; otherwise spreadScale is used.
