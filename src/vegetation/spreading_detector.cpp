@@ -12,6 +12,7 @@
 #include "sylva/core/error.hpp"
 #include "sylva/features/color.hpp"
 #include "sylva/spectral/threshold.hpp"
+#include "sylva/vegetation/spreading_exposure.hpp"
 
 namespace sylva::vegetation {
 namespace {
@@ -47,6 +48,34 @@ std::vector<cv::Mat> helmert(const std::vector<cv::Mat>& planes) {
       for (int x = 0; x < h.cols; ++x) o[x] *= norm;
     }
     out.push_back(std::move(h));
+  }
+  return out;
+}
+
+// Every pixel's value replaced by the mean of the finite values of its superpixel (NaN pixels
+// and pixels without a superpixel stay NaN; a region without a finite value gives NaN).
+cv::Mat regionMean(const cv::Mat& values, const Segmentation& seg) {
+  std::vector<double> sum(static_cast<std::size_t>(seg.count), 0.0);
+  std::vector<std::size_t> n(static_cast<std::size_t>(seg.count), 0);
+  for (int y = 0; y < values.rows; ++y) {
+    const float* v = values.ptr<float>(y);
+    const int* l = seg.labels.ptr<int>(y);
+    for (int x = 0; x < values.cols; ++x)
+      if (l[x] >= 0 && std::isfinite(v[x])) {
+        sum[static_cast<std::size_t>(l[x])] += v[x];
+        ++n[static_cast<std::size_t>(l[x])];
+      }
+  }
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  cv::Mat out(values.size(), CV_32F);
+  for (int y = 0; y < values.rows; ++y) {
+    const float* v = values.ptr<float>(y);
+    const int* l = seg.labels.ptr<int>(y);
+    float* o = out.ptr<float>(y);
+    for (int x = 0; x < values.cols; ++x) {
+      const std::size_t r = static_cast<std::size_t>(l[x]);
+      o[x] = (l[x] < 0 || !std::isfinite(v[x]) || n[r] == 0) ? nan : static_cast<float>(sum[r] / static_cast<double>(n[r]));
+    }
   }
   return out;
 }
@@ -260,18 +289,25 @@ std::vector<unsigned char> visionSpread(const SpreadingGraph& g, const std::vect
 // ---- detector -----------------------------------------------------------------------------------
 SpreadingDetector::SpreadingDetector(SpreadingParams params) : params_(std::move(params)) { params_.validate(); }
 
-SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& image, SpreadingTimings* ms) const {
+SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, SpreadingTimings* ms) const {
   const SpreadingParams& p = params_;
-  if (image.empty()) throw Error("image", "is empty");
+  if (source.empty()) throw Error("image", "is empty");
   SpreadingInputs in;
   SpreadingTimings local;
   SpreadingTimings& t = ms ? *ms : local;
 
-  // Step 1: the index maps and thresholds.
+  // Step 1: exposure normalisation, the index maps and thresholds. Every stage below reads the
+  // normalised frame; the ratio indices are the same on it as on the source.
   auto t0 = Clock::now();
   SeedSource src = p.seedSource;
   if (src == SeedSource::Auto)
-    src = (image.has(Band::Red) && image.has(Band::Nir)) ? SeedSource::NdviMndvi : SeedSource::RgbIndex;
+    src = (source.has(Band::Red) && source.has(Band::Nir)) ? SeedSource::NdviMndvi : SeedSource::RgbIndex;
+  if (src == SeedSource::RgbIndex && !hasRgb(source))
+    throw Error("image", "the spreading detector needs red + nir, or red + green + blue for the RGB-only mode");
+  const ExposureNormalised exposure = normaliseExposure(source, p, src == SeedSource::RgbIndex);
+  const MultispectralImage& image = exposure.image;
+  in.exposureGain = exposure.gain;
+  in.undecided = exposure.undecided;
   if (src == SeedSource::NdviMndvi) {
     in.seedIndex = spectral::computeIndex(spectral::IndexKind::Ndvi, image, p.indexParams);
     if (p.useMndvi) in.seedIndex2 = spectral::computeIndex(spectral::IndexKind::Mndvi, image, p.indexParams);
@@ -280,26 +316,15 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& image, Spre
     in.eUp = p.etaUp;
     in.eLow = p.etaLow;
   } else {
-    if (!hasRgb(image))
-      throw Error("image", "the spreading detector needs red + nir, or red + green + blue for the RGB-only mode");
     in.rgbOnly = true;
-    in.seedIndex = spectral::computeIndex(p.rgbIndex, image, p.indexParams);
-    if (p.rgbThreshold == RgbThreshold::Fixed) {
-      in.tUp = p.rgbTauUp;
-      in.tLow = p.rgbTauLow;
-    } else {
-      // Otsu splits plant from background; a second Otsu over the plant side picks the confident
-      // (the "chlorophyll-rich") part as seeds.
-      in.tLow = spectral::otsuThreshold(in.seedIndex);
-      cv::Mat upper;
-      cv::compare(in.seedIndex, in.tLow, upper, cv::CMP_GE);
-      try {
-        in.tUp = spectral::otsuThreshold(in.seedIndex, upper);
-      } catch (const Error&) {
-        in.tUp = in.tLow;  // fewer than two distinct values above t_low
-      }
-    }
-    in.eUp = in.eLow = std::numeric_limits<double>::quiet_NaN();
+    in.seedIndex = p.rgbColourIndex ? colourIndex(image, p.colourIndex)
+                                    : spectral::computeIndex(p.rgbIndex, image, p.indexParams);
+  }
+  // Undecided (clipped) pixels have no index value: they neither seed nor enter the thresholds.
+  if (!in.undecided.empty()) {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    in.seedIndex.setTo(nan, in.undecided);
+    if (!in.seedIndex2.empty()) in.seedIndex2.setTo(nan, in.undecided);
   }
   in.lighting = checkLighting(image, p);
   in.chroma = spreadingChroma(image, p);
@@ -348,6 +373,27 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& image, Spre
   in.regionTexture = std::move(tex.confidence);
   in.textureConfidence = tex.confidenceMap;
   t.texture += taskMs[1] + msSince(t0);
+  if (in.rgbOnly) {
+    t0 = Clock::now();
+    if (p.regionMeanIndex) in.seedIndex = regionMean(in.seedIndex, in.superpixels);
+    if (p.rgbThreshold == RgbThreshold::Fixed) {
+      in.tUp = p.rgbTauUp;
+      in.tLow = p.rgbTauLow;
+    } else {
+      // Otsu splits plant from background; a second Otsu over the plant side picks the confident
+      // (the "chlorophyll-rich") part as seeds.
+      in.tLow = spectral::otsuThreshold(in.seedIndex);
+      cv::Mat upper;
+      cv::compare(in.seedIndex, in.tLow, upper, cv::CMP_GE);
+      try {
+        in.tUp = spectral::otsuThreshold(in.seedIndex, upper);
+      } catch (const Error&) {
+        in.tUp = in.tLow;  // fewer than two distinct values above t_low
+      }
+    }
+    in.eUp = in.eLow = std::numeric_limits<double>::quiet_NaN();
+    t.seeds += msSince(t0);
+  }
   return in;
 }
 
@@ -358,6 +404,8 @@ SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTi
   SpreadingTimings& t = ms ? *ms : local;
   r.rgbOnly = in.rgbOnly;
   r.lighting = in.lighting;
+  r.exposureGain = in.exposureGain;
+  r.undecidedPixels = in.undecided.empty() ? 0 : cv::countNonZero(in.undecided);
   r.superpixels = in.superpixels;
   r.textureConfidence = in.textureConfidence;
   r.spreadScaleUsed = (p.autoSpreadScale && in.lighting == Lighting::Harsh) ? p.spreadScaleHarsh : p.spreadScale;
@@ -389,6 +437,7 @@ SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTi
   for (int y = 0; y < rows; ++y) {
     const float* a = in.seedIndex.ptr<float>(y);
     const float* b = two ? in.seedIndex2.ptr<float>(y) : nullptr;
+    const unsigned char* und = in.undecided.empty() ? nullptr : in.undecided.ptr<unsigned char>(y);
     std::uint16_t* e = enter.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(cols);
     for (int x = 0; x < cols; ++x) {
       const float va = a[x], vb = b ? b[x] : 0.0f;
@@ -404,6 +453,7 @@ SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTi
         }
         k = lo;
       }
+      if (und && und[x]) k = p.clippedFollowVision ? 1 : rounds + 1;
       e[x] = static_cast<std::uint16_t>(k);
       ++enterCount[static_cast<std::size_t>(k)];
     }
