@@ -1,6 +1,6 @@
 // sylva bench — time one stage of sylva against a reference implementation in the same process.
 //
-//   sylva bench segment --input IMG [--layout L] [--bands ...] [--resize 640x480] [--threads 1]
+//   sylva bench segment --input IMG [--layout L] [--bands ...] [--resize 640x480] [--threads 0]
 //                       [--repeat 10] [--json]
 //
 // Prints ONE JSON object (with --json; a readable line otherwise):
@@ -27,6 +27,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench_timing.hpp"
+#include "cli_util.hpp"
 #include "command.hpp"
 #include "segment_support.hpp"
 #include "sylva/core/error.hpp"
@@ -41,7 +42,7 @@ struct BenchSegmentOptions {
   std::string layout;
   std::string bands;
   std::string resize;
-  int threads = 1;
+  int threads = 0;
   int repeat = 10;
   bool json = false;
   segmentation::ImageParams params;
@@ -56,10 +57,11 @@ cv::Size parseResize(const std::string& text) {
   return {w, h};
 }
 
-void runBenchSegment(const BenchSegmentOptions& opt) {
+void runBenchSegment(const BenchSegmentOptions& given) {
+  BenchSegmentOptions opt = given;
+  opt.threads = threadCount(given.threads);
   validateSegmentParams(opt.params);
   if (opt.repeat < 1 || opt.repeat > 10000) throw Error("--repeat", "must be in [1, 10000]");
-  if (opt.threads < 1 || opt.threads > 256) throw Error("--threads", "must be in [1, 256]");
   const std::vector<SegmentInput> items = segmentInputs(opt.inputs, opt.layout, opt.bands);
   if (items.size() != 1) throw Error("--input", "bench takes one image");
   LoadedImage img = loadSegmentInput(items.front());
@@ -124,6 +126,12 @@ CLI::App* benchGroup(CLI::App& app) {
   CLI::App* bench = app.add_subcommand(
       "bench", "Time a sylva stage against a reference implementation measured in the same run");
   bench->require_subcommand(1);
+  bench->footer(
+      "Examples:\n"
+      "  sylva bench segment --input ../shared/data/middlebury-cones/left_rgb.tif --resize 640x480 --repeat 3 --json\n"
+      "  sylva bench features --input ../shared/data/rellis3d-example/000104.bin --organise ouster --repeat 3 --json\n"
+      "Each prints one measurement (median wall and CPU ms against a reference run in the same process);\n"
+      "run 'sylva bench <stage> --help' for its options.");
   return bench;
 }
 
@@ -136,7 +144,7 @@ void registerBenchCommand(CLI::App& app, Context& /*ctx*/) {
   cmd->add_option("--layout", opt->layout, "Band layout (" + knownLayoutList() + "); default: file as is");
   cmd->add_option("--bands", opt->bands, "Bands to segment on, e.g. red,nir (with --layout)");
   cmd->add_option("--resize", opt->resize, "Resize the planes first (INTER_AREA), e.g. 640x480");
-  cmd->add_option("--threads", opt->threads, "cv::setNumThreads for both implementations")
+  cmd->add_option("--threads", opt->threads, "cv::setNumThreads for both implementations (0 = all cores)")
       ->capture_default_str();
   cmd->add_option("--repeat", opt->repeat, "Timed runs per implementation (median reported)")
       ->capture_default_str();
@@ -145,7 +153,7 @@ void registerBenchCommand(CLI::App& app, Context& /*ctx*/) {
   cmd->footer(
       "Example:\n"
       "  sylva bench segment --input ../shared/data/middlebury-cones/left_rgb.tif --resize 640x480 "
-      "--repeat 20 --json");
+      "--repeat 3 --json");
   cmd->callback([opt]() { runBenchSegment(*opt); });
 }
 

@@ -2,7 +2,7 @@
 // straightforward nanoflann + Eigen reference (sylva/features/geometry_reference.hpp), in the same
 // run, and check that both agree.
 //
-//   sylva bench features --input CLOUD [--radii 0.3,0.5,0.8] [--min-points 3] [--ouster]
+//   sylva bench features --input CLOUD [--radii 0.3,0.5,0.8] [--min-points 3] [--organise ouster]
 //                        [--window 1x2] [--threads 2] [--repeat 5] [--reference-repeat N] [--json]
 //
 // Unorganised clouds (Oakland .xyz_label_conf, KITTI .bin, PLY, PCD): multi-scale radius features
@@ -34,6 +34,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bench_timing.hpp"
+#include "cli_util.hpp"
 #include "command.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/features/geometry.hpp"
@@ -48,10 +49,11 @@ struct BenchFeaturesOptions {
   std::string input;
   std::string radii = "0.3,0.5,0.8";
   int minPoints = 3;
-  bool ouster = false;
+  bool ouster = false;  // deprecated --ouster
+  std::string organise = "none";
   std::string window = "1x2";
   bool wrap = true;
-  int threads = 2;
+  int threads = 0;
   int repeat = 5;
   int referenceRepeat = 0;  // 0: same as repeat
   bool json = false;
@@ -97,10 +99,12 @@ nlohmann::json agreementJson(const features::EigenFeatureSet& ours, const featur
           {"invalid", ours.invalid}};
 }
 
-void runBenchFeatures(const BenchFeaturesOptions& o) {
+void runBenchFeatures(const BenchFeaturesOptions& given) {
+  BenchFeaturesOptions o = given;
+  o.threads = threadCount(given.threads);
+  o.ouster = organiseOuster(given.organise, given.ouster);
   if (o.repeat < 1 || o.repeat > 1000) throw Error("--repeat", "must be in [1, 1000]");
   if (o.referenceRepeat < 0 || o.referenceRepeat > 1000) throw Error("--reference-repeat", "must be in [0, 1000]");
-  if (o.threads < 1 || o.threads > 256) throw Error("--threads", "must be in [1, 256]");
   if (o.minPoints < 1) throw Error("--min-points", "must be >= 1");
   const std::vector<float> radii = parseRadii(o.radii);
   const features::GridWindow window = parseWindow(o.window, o.wrap);
@@ -176,20 +180,20 @@ void registerBenchFeaturesCommand(CLI::App& app, Context& /*ctx*/) {
   cmd->add_option("--radii", o->radii, "Radii in metres for unorganised clouds")->capture_default_str();
   cmd->add_option("--min-points", o->minPoints, "Fewer neighbours give NaN (at least 3 always)")
       ->capture_default_str();
-  cmd->add_flag("--ouster", o->ouster, "Organise a RELLIS-3D Ouster .bin (64 x 2048) and time grid windows");
+  addOrganiseOption(*cmd, o->organise, o->ouster);
   cmd->add_option("--window", o->window, "Grid window half-size HALFROWSxHALFCOLS (organised clouds)")
       ->capture_default_str();
   cmd->add_option("--wrap", o->wrap, "Grid windows wrap the last column to the first (360-degree scans)")
       ->capture_default_str();
-  cmd->add_option("--threads", o->threads, "TBB threads for both implementations")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "TBB threads for both implementations (0 = all cores)")->capture_default_str();
   cmd->add_option("--repeat", o->repeat, "Timed runs of sylva (median reported)")->capture_default_str();
   cmd->add_option("--reference-repeat", o->referenceRepeat, "Timed runs of the reference (0: --repeat)")
       ->capture_default_str();
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->footer(
       "Examples:\n"
-      "  sylva bench features --input ../shared/data/oakland/oakland_part3_an.xyz_label_conf --repeat 5 --json\n"
-      "  sylva bench features --input ../shared/data/rellis3d-example/000104.bin --ouster --repeat 20 --json");
+      "  sylva bench features --input ../shared/data/oakland/oakland_part3_an.xyz_label_conf --radii 0.5 --repeat 2 --json\n"
+      "  sylva bench features --input ../shared/data/rellis3d-example/000104.bin --organise ouster --repeat 3 --json");
   cmd->callback([o] { runBenchFeatures(*o); });
 }
 

@@ -40,7 +40,7 @@ struct BenchSpreadingOptions {
   std::string resize;
   std::string params;
   std::vector<std::string> sets;
-  int threads = 2;
+  int threads = 0;
   int repeat = 10;
   bool json = false;
 };
@@ -62,7 +62,7 @@ MultispectralImage resized(const MultispectralImage& img, cv::Size size) {
 
 void runBenchSpreading(const BenchSpreadingOptions& o) {
   if (o.repeat < 1 || o.repeat > 10000) throw Error("--repeat", "must be in [1, 10000]");
-  if (o.threads < 1 || o.threads > 256) throw Error("--threads", "must be in [1, 256]");
+  const int threads = threadCount(o.threads);
   if (o.layout.empty()) throw Error("--layout", "required (known: " + knownLayouts() + ")");
   vegetation::SpreadingParams p;
   if (!o.params.empty()) p = vegetation::loadSpreadingParams(o.params, p);
@@ -72,7 +72,7 @@ void runBenchSpreading(const BenchSpreadingOptions& o) {
   if (!o.resize.empty()) img = resized(img, parseSize(o.resize, "--resize"));
 
   const int saved = cv::getNumThreads();
-  cv::setNumThreads(o.threads);
+  cv::setNumThreads(threads);
   const vegetation::SpreadingDetector det(p);
   vegetation::SpreadingResult r = det.detect(img);  // warm-up: lazy initialisation, first touch
   std::vector<double> wall, cpu, seg, tex, seeds, vis, spec, total;
@@ -115,7 +115,7 @@ void runBenchSpreading(const BenchSpreadingOptions& o) {
       {"stage", "spreading"},
       {"width", img.cols()},
       {"height", img.rows()},
-      {"threads", o.threads},
+      {"threads", threads},
       {"repeat", o.repeat},
       {"median_ms", median(wall)},
       {"median_cpu_ms", median(cpu)},
@@ -135,7 +135,7 @@ void runBenchSpreading(const BenchSpreadingOptions& o) {
   } else {
     std::printf("spreading %dx%d, %d thread(s): %.2f ms (segmentation %.2f, texture %.2f, seeds %.2f, "
                 "vision %.2f, spectral %.2f; %d iterations); seed step alone %.2f ms\n",
-                img.cols(), img.rows(), o.threads, median(wall), median(seg), median(tex), median(seeds),
+                img.cols(), img.rows(), threads, median(wall), median(seg), median(tex), median(seeds),
                 median(vis), median(spec), r.iterations, median(refWall));
   }
   std::fflush(stdout);
@@ -150,15 +150,15 @@ void registerBenchSpreadingCommand(CLI::App& app, Context& /*ctx*/) {
   cmd->add_option("--input", o->inputs, "The image's file(s), in the layout's slot order")->required();
   cmd->add_option("--layout", o->layout, "Band layout (" + knownLayouts() + ")")->required();
   cmd->add_option("--resize", o->resize, "Resize every band first (INTER_AREA), e.g. 640x480");
-  cmd->add_option("--threads", o->threads, "cv::setNumThreads for the run")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "cv::setNumThreads for the run (0 = all cores)")->capture_default_str();
   cmd->add_option("--repeat", o->repeat, "Timed runs (median reported)")->capture_default_str();
   cmd->add_option("--params", o->params, "Spreading parameter file (JSON)");
   cmd->add_option("--set", o->sets, "Override a parameter, e.g. --set spreading.spreadScale=1.8 (repeatable)");
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->footer(
-      "Example:\n"
-      "  sylva bench spreading --input scene_rgb.png scene_nir.png --layout rgb+nir --resize 640x480 \\\n"
-      "      --threads 2 --repeat 20 --json");
+      "Example (after `sylva demo --out demo-out`):\n"
+      "  sylva bench spreading --input demo-out/sun/scenes/good_001_rgb.png demo-out/sun/scenes/good_001_nir.png \\\n"
+      "      --layout rgb+nir --threads 2 --repeat 3 --json");
   cmd->callback([o] { runBenchSpreading(*o); });
 }
 

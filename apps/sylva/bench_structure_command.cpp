@@ -3,7 +3,7 @@
 // per-stage breakdown, and time OpenCV's own RTrees::getVotes on the same features and trees in
 // the same run as the reference for the forest stage (checking both give the same votes).
 //
-//   sylva bench structure --input CLOUD --model MODEL [--ouster] [--threads 2] [--repeat 10] [--json]
+//   sylva bench structure --input CLOUD --model MODEL [--organise ouster] [--threads 0] [--repeat 10] [--json]
 //
 // Prints ONE JSON object with --json:
 //   {"stage": "structure", "input", "model", "points", "usable_points", "threads", "repeat",
@@ -25,6 +25,7 @@
 #include <opencv2/ml.hpp>
 
 #include "bench_timing.hpp"
+#include "cli_util.hpp"
 #include "cloud_support.hpp"
 #include "command.hpp"
 #include "sylva/core/error.hpp"
@@ -37,14 +38,18 @@ namespace {
 struct BenchStructureOptions {
   std::string input;
   std::string model;
-  bool ouster = false;
-  int threads = 2;
+  bool ouster = false;  // deprecated --ouster
+  std::string organise = "none";
+  int threads = 0;
   int repeat = 10;
   bool json = false;
 };
 
-void runBenchStructure(const BenchStructureOptions& o) {
-  if (o.threads < 1 || o.threads > 256) throw Error("--threads", "must be in [1, 256]");
+void runBenchStructure(const BenchStructureOptions& given) {
+  BenchStructureOptions o = given;
+  o.threads = threadCount(given.threads);
+  o.ouster = organiseOuster(given.organise, given.ouster);
+  o.model = modelFile(given.model).string();
   if (o.repeat < 1 || o.repeat > 10000) throw Error("--repeat", "must be in [1, 10000]");
   reuseFreedMemory();  // steady state of a scan-after-scan process (cloud_support.hpp)
   const PointCloud cloud = io::readPointCloud(o.input);
@@ -140,14 +145,14 @@ void registerBenchStructureCommand(CLI::App& app, Context& ctx) {
   auto o = std::make_shared<BenchStructureOptions>();
   cmd->add_option("--input", o->input, "Point cloud (KITTI / RELLIS .bin, Oakland, PLY, PCD)")->required();
   cmd->add_option("--model", o->model, "Structure model (from 'sylva train structure', forest)")->required();
-  cmd->add_flag("--ouster", o->ouster, "Organise a RELLIS-3D Ouster .bin (64 x 2048) first, as classify does");
-  cmd->add_option("--threads", o->threads, "TBB and OpenCV threads")->capture_default_str();
+  addOrganiseOption(*cmd, o->organise, o->ouster);
+  cmd->add_option("--threads", o->threads, "TBB and OpenCV threads (0 = all cores)")->capture_default_str();
   cmd->add_option("--repeat", o->repeat, "Timed runs (median reported)")->capture_default_str();
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->footer(
-      "Example:\n"
-      "  sylva bench structure --input ../shared/data/rellis3d-example/000104.bin --ouster --model rellis_grid.json "
-      "--repeat 20 --json");
+      "Example (after the examples of sylva train structure --help):\n"
+      "  sylva bench structure --input ../shared/data/rellis3d-example/000104.bin --organise ouster --model rellis_grid "
+      "--repeat 3 --json");
   cmd->callback([o] { runBenchStructure(*o); });
 }
 

@@ -14,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "bench_timing.hpp"
+#include "cli_util.hpp"
 #include "command.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/features/texture.hpp"
@@ -44,7 +45,7 @@ double medianMs(int repeat, F&& f) {
 
 void runBench(const BenchOptions& o) {
   if (o.repeat < 1) throw Error("--repeat", "must be >= 1");
-  if (o.threads < 0) throw Error("--threads", "must be >= 0");
+  const int wanted = threadCount(o.threads);
   if (o.cell < 1) throw Error("--cell", "must be >= 1");
   const std::vector<std::filesystem::path> files(o.inputs.begin(), o.inputs.end());
   const MultispectralImage img = io::readImage(o.layout, files);
@@ -53,7 +54,7 @@ void runBench(const BenchOptions& o) {
   const features::UnstructuredTextureParams params;
   const features::UnstructuredTextureEstimator est(params);
   const int saved = cv::getNumThreads();
-  if (o.threads > 0) cv::setNumThreads(o.threads);
+  cv::setNumThreads(wanted);
   const int threads = cv::getNumThreads();
   features::UnstructuredTexture out;  // reused across runs, as a per-frame loop would
   est.compute(gray, regions, out);    // warm-up (allocations, ifunc resolution)
@@ -88,10 +89,12 @@ void registerBenchTextureCommand(CLI::App& app, Context& /*ctx*/) {
   cmd->add_option("--input", o->inputs, "The image's file(s), in the layout's slot order")->required();
   cmd->add_option("--layout", o->layout, "Band layout")->capture_default_str();
   cmd->add_option("--repeat", o->repeat, "Timed runs (median reported)")->capture_default_str();
-  cmd->add_option("--threads", o->threads, "OpenCV threads (0 = current default)")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "OpenCV threads (0 = all cores)")->capture_default_str();
   cmd->add_option("--cell", o->cell, "Region block size in pixels")->capture_default_str();
   cmd->add_flag("--json", o->json, "Print one JSON object");
-  cmd->footer("Example:\n  sylva bench texture --input frame640x480.png --repeat 20 --threads 2 --json");
+  cmd->footer(
+      "Example (after `sylva demo --out demo-out`):\n"
+      "  sylva bench texture --input demo-out/sun/scenes/good_001_rgb.png --repeat 3 --threads 2 --json");
   cmd->callback([o] { runBench(*o); });
 }
 

@@ -3,13 +3,20 @@
 // scans) and report.json.
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <memory>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
 #include "cli_util.hpp"
 #include "cloud_support.hpp"
 #include "command.hpp"
+#include "interrupt.hpp"
+#include "output_folder.hpp"
+#include "product_writer.hpp"
+#include "render.hpp"
+#include "run_report.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/io/atomic_write.hpp"
 #include "sylva/io/point_cloud_io.hpp"
@@ -26,10 +33,13 @@ struct ClassifyCloudOptions {
   std::string organise = "none";
   std::string out;
   bool noPly = false;
+  RerunOptions rerun;
 };
 
+// Classifies one cloud and writes its .label, .ply and (organised) _classes.png all or nothing.
 nlohmann::json classifyOne(const CloudModel& model, const std::string& id, const PointCloud& cloud,
-                           io::CloudLayout layout, const std::filesystem::path& out, bool writePly) {
+                           io::CloudLayout layout, const std::filesystem::path& out, bool writePly,
+                           std::vector<std::pair<std::string, std::filesystem::path>>& outputs) {
   cv::Mat cells;
   const auto t0 = std::chrono::steady_clock::now();
   const terrain::CloudClassification res =
@@ -50,26 +60,43 @@ nlohmann::json classifyOne(const CloudModel& model, const std::string& id, const
       colors[i] = res.classColors[static_cast<std::size_t>(k)];
     }
   }
-  io::writeLabelFile(out / (id + ".label"), labels);
+  std::vector<Product> products;
+  products.push_back({out / (id + ".label"), [&labels](const std::filesystem::path& p) { io::writeLabelFile(p, labels); }});
+  outputs.emplace_back("labels", products.back().path);
   if (writePly) {
-    PointCloud plain = cloud;
-    plain.labels = labels;
-    io::writeColoredPly(out / (id + ".ply"), plain, colors);
+    products.push_back({out / (id + ".ply"), [&](const std::filesystem::path& p) {
+                          PointCloud plain = cloud;
+                          plain.labels = labels;
+                          io::writeColoredPly(p, plain, colors);
+                        }});
+    outputs.emplace_back("ply", products.back().path);
   }
-  if (!cells.empty()) io::writeImageAtomic(out / (id + "_classes.png"), renderClassStrip(cells, res.classColors, 4));
+  if (!cells.empty()) {
+    products.push_back(imageProduct(out / (id + "_classes.png"),
+                                    withLegend(renderClassStrip(cells, res.classColors, 4), res.classNames, res.classColors)));
+    outputs.emplace_back("classes", products.back().path);
+  }
+  throwIfInterrupted("the current cloud was not written");
+  writeAllOrNothing(products);
   nlohmann::json stages = nlohmann::json::object();
-  for (const auto& [name, ms] : res.stageMs) stages[name] = ms;
+  std::vector<std::pair<std::string, std::optional<double>>> stageList;
+  for (const auto& [name, ms] : res.stageMs) {
+    stages[name] = ms;
+    stageList.emplace_back(name, ms);
+  }
   nlohmann::json perClass = nlohmann::json::object();
   for (std::size_t k = 0; k < counts.size(); ++k) perClass[res.classNames[k]] = counts[k];
-  return {{"id", id},          {"points", cloud.size()}, {"unclassified", unclassified},
-          {"class_counts", perClass}, {"stage_ms", stages},     {"total_ms", wallMs}};
+  return {{"points", cloud.size()}, {"unclassified", unclassified}, {"class_counts", perClass},
+          {"stage_ms", stages},     {"total_ms", wallMs},           {"timings", timingsJson(wallMs, stageList)}};
 }
 
 void runClassify(const ClassifyCloudOptions& o, Context& ctx) {
   reuseFreedMemory();  // clouds one after another reuse their buffers (cloud_support.hpp)
   if (o.inputs.empty() == o.dataset.empty()) throw Error("--input", "give either --input CLOUD... or --dataset SPEC");
-  const CloudModel model = CloudModel::load(o.model, o.method);
-  std::filesystem::create_directories(o.out);
+  // A folder written by `sylva train structure --out DIR` holds DIR/model.json.
+  const std::filesystem::path modelFile =
+      std::filesystem::is_directory(o.model) ? std::filesystem::path(o.model) / "model.json" : std::filesystem::path(o.model);
+  const CloudModel model = CloudModel::load(modelFile, o.method);
   struct Item {
     std::string id;
     std::filesystem::path path;
@@ -95,34 +122,62 @@ void runClassify(const ClassifyCloudOptions& o, Context& ctx) {
       items.push_back({p.stem().string(), p, {}, false});
     }
   }
-  nlohmann::json perItem = nlohmann::json::array();
-  Progress progress(items.size(), ctx.quiet, "clouds");
-  std::size_t failed = 0;
-  for (const auto& it : items) {
-    try {
-      const PointCloud cloud = it.fromDataset ? io::loadCloudItem(it.dsItem) : io::readPointCloud(it.path);
-      perItem.push_back(classifyOne(model, it.id, cloud, layout, o.out, !o.noPly));
-    } catch (const std::exception& e) {
-      ++failed;
-      perItem.push_back({{"id", it.id}, {"error", reportItemError(ctx, {it.path}, e)}});
-    }
-    progress.step(it.id);
-  }
+  const std::map<std::string, nlohmann::json> finished =
+      prepareOutputFolder(o.out, o.rerun, "classify cloud").finishedItems(o.out);
   const io::LabelGrouping& g = model.grouping();
   nlohmann::json classes = nlohmann::json::array();
   for (const auto& c : g.classes) classes.push_back(c.name);
-  const nlohmann::json report = {{"method", o.method},
-                                 {"model", o.model},
-                                 {"grouping", g.name},
-                                 {"classes", classes},
-                                 {"dataset", o.dataset},
-                                 {"split", splitName},
-                                 {"organise", layout == io::CloudLayout::Ouster64 ? "ouster" : "none"},
-                                 {"unclassified_label", terrain::kUnclassifiedLabel},
-                                 {"items", perItem},
-                                 {"count", items.size() - failed},
-                                 {"failed", failed}};
-  io::writeJsonAtomic(std::filesystem::path(o.out) / "report.json", report);
+  RunReport report("classify cloud", o.out);
+  report.parameters() = {{"method", o.method}, {"model", modelFile.string()}, {"dataset", o.dataset},
+                         {"split", splitName}, {"organise", layout == io::CloudLayout::Ouster64 ? "ouster" : "none"},
+                         {"ply", !o.noPly}};
+  report.setPlanned(items.size());
+  Progress progress(items.size(), ctx, "clouds");
+  for (const auto& it : items) {
+    if (interruptRequested()) {
+      report.markInterrupted();
+      break;
+    }
+    if (const auto done = finished.find(it.id); done != finished.end()) {
+      report.addResumedItem(done->second);
+      progress.step(it.id + " (kept)");
+      continue;
+    }
+    try {
+      const PointCloud cloud = it.fromDataset ? io::loadCloudItem(it.dsItem) : io::readPointCloud(it.path);
+      if (cloud.size() == 0) throw Error(it.path.string(), "empty point cloud (0 points): nothing to classify");
+      std::vector<std::pair<std::string, std::filesystem::path>> outputs;
+      nlohmann::json j = classifyOne(model, it.id, cloud, layout, o.out, !o.noPly, outputs);
+      for (const auto& stage : j["timings"]["stages"]) report.addStage(stage["name"].get<std::string>(), stage["ms"].get<double>());
+      report.addItem(it.id, std::move(j), outputs);
+    } catch (const Interrupted&) {
+      report.markInterrupted();
+      break;
+    } catch (const Error& e) {
+      // A grid (organised-scan) model given a plain --input cloud: say how to organise it.
+      const bool needsGrid = e.subject() == "features.neighbourhood" || e.subject() == "features.ndvier";
+      report.addFailedItem(
+          it.id, needsGrid && !it.fromDataset
+                     ? reportItemError(ctx, {it.path},
+                                       Error(it.path.string(), "the model uses organised-scan (grid) features and this "
+                                                               "cloud is unorganised; give --organise ouster for a "
+                                                               "RELLIS-3D / Ouster OS1-64 .bin"))
+                     : reportItemError(ctx, {it.path}, e));
+    } catch (const std::exception& e) {
+      report.addFailedItem(it.id, reportItemError(ctx, {it.path}, e));
+    }
+    progress.step(it.id);
+  }
+  report.extra()["grouping"] = g.name;
+  report.extra()["classes"] = classes;
+  report.extra()["unclassified_label"] = terrain::kUnclassifiedLabel;
+  report.write();
+  finishBatch(ctx, report);
+  if (report.interrupted())
+    throw Interrupted(std::to_string(report.written() + report.failed()) + " of " + std::to_string(items.size()) +
+                      " cloud(s) done; " + (std::filesystem::path(o.out) / "report.json").string() +
+                      " lists them (rerun with --resume to finish)");
+  const std::size_t failed = report.failed();
   std::printf("sylva classify cloud: %zu of %zu cloud(s) classified (%s), written to %s\n", items.size() - failed,
               items.size(), o.method.c_str(), o.out.c_str());
   std::fflush(stdout);
@@ -133,28 +188,34 @@ void runClassify(const ClassifyCloudOptions& o, Context& ctx) {
 void registerClassifyCommand(CLI::App& app, Context& ctx) {
   CLI::App* group = app.add_subcommand("classify", "Classify point clouds");
   group->require_subcommand(1);
+  group->footer(
+      "Example:\n"
+      "  sylva classify cloud --method structure --model m3 --dataset oakland:../shared/data/oakland --out OUT-m3\n"
+      "Run 'sylva classify cloud --help' for its options.");
   CLI::App* cmd = group->add_subcommand("cloud", "Per-point structure classes (scatter / linear / surface or the "
                                                  "5 Munoz classes) of lidar point clouds");
   auto o = std::make_shared<ClassifyCloudOptions>();
   cmd->add_option("--method", o->method, "structure | lalonde (must match the model)")->required();
-  cmd->add_option("--model", o->model, "Model file from 'sylva train structure'")->required();
-  cmd->add_option("--input", o->inputs, "Point cloud file(s): .bin (KITTI), .ply, .pcd, .xyz_label_conf");
+  cmd->add_option("--model", o->model, "Model folder (or file) from 'sylva train structure'")->required();
+  cmd->add_option("-i,--input", o->inputs, "Point cloud file(s): .bin (KITTI), .ply, .pcd, .xyz_label_conf");
   cmd->add_option("--dataset", o->dataset, "Dataset spec: oakland:DIR or rellis:DIR (instead of --input)");
   cmd->add_option("--split", o->split, "auto | train | test | all (auto: oakland -> test = odd files)")
       ->capture_default_str();
   cmd->add_option("--organise", o->organise,
                   "--input only: none, or ouster (RELLIS Ouster OS1-64 .bin, organised into 64 x 2048)")
       ->capture_default_str();
-  cmd->add_option("--out", o->out, "Output folder")->required();
+  cmd->add_option("-o,--out", o->out, "Output folder (new or empty; see --overwrite, --resume)")->required();
   cmd->add_flag("--no-ply", o->noPly, "Skip the coloured PLY files");
+  addRerunOptions(*cmd, o->rerun, true);
   cmd->footer(
       "Writes OUT/<id>.label (uint32 class index per point, input order; 65535 = unclassified, e.g. no\n"
       "return), OUT/<id>.ply (points coloured by class), OUT/<id>_classes.png (organised scans: range-image\n"
-      "strip, 4 pixels per ring) and OUT/report.json (class counts and per-stage milliseconds).\n\n"
-      "Examples:\n"
-      "  sylva classify cloud --method structure --model m3.json --dataset oakland:../shared/data/oakland --out OUT\n"
-      "  sylva classify cloud --method structure --model m3.json --input ../shared/data/rellis3d-example/000104.bin "
-      "--organise ouster --out OUT");
+      "strip, 4 pixels per ring, class legend below) and OUT/report.json (class counts and per-stage\n"
+      "milliseconds). A cloud's files are written all or nothing; an empty cloud is an error.\n\n"
+      "Examples (after the examples of sylva train structure --help):\n"
+      "  sylva classify cloud --method structure --model m3 --dataset oakland:../shared/data/oakland --out OUT-m3\n"
+      "  sylva classify cloud --method structure --model rellis_grid --input ../shared/data/rellis3d-example/000104.bin "
+      "--organise ouster --out OUT-rellis");
   cmd->callback([o, &ctx] { runClassify(*o, ctx); });
 }
 

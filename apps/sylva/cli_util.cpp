@@ -110,14 +110,106 @@ void rethrowNamingOption(const Error& e) {
   throw e;
 }
 
-std::vector<io::DatasetItem> itemsFromInputs(const std::vector<std::string>& inputs,
-                                             const std::string& layoutName) {
-  const io::BandLayout* layout = nullptr;
-  try {
-    layout = &io::findLayout(layoutName);
-  } catch (const Error& e) {
-    throw Error("--layout", e.problem());
+std::string inputId(const fs::path& firstFile) {
+  std::string id = firstFile.stem().string();
+  for (const char* suffix : {"_image", "_rgbn", "_rgb", "_nir", "_red"}) {
+    const std::string s(suffix);
+    if (id.size() > s.size() && id.compare(id.size() - s.size(), s.size(), s) == 0) return id.substr(0, id.size() - s.size());
   }
+  return id;
+}
+
+std::string canonicalLayout(const std::string& name, const std::string& option) {
+  std::string lower = name;
+  std::transform(lower.begin(), lower.end(), lower.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  for (const std::string& known : io::layoutNames()) {
+    std::string k = known;
+    std::transform(k.begin(), k.end(), k.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (k == lower) return known;
+  }
+  try {
+    (void)io::findLayout(name);
+  } catch (const Error& e) {
+    throw Error(option, e.problem());
+  }
+  return name;
+}
+
+namespace {
+
+// Where built-in parameter files live: <prefix>/share/sylva/params next to the installed binary,
+// then the source tree this binary was built from.
+std::vector<fs::path> paramsFolders() {
+  std::vector<fs::path> dirs;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) dirs.push_back(exe.parent_path().parent_path() / "share" / "sylva" / "params");
+#ifdef SYLVA_SOURCE_PARAMS_DIR
+  dirs.emplace_back(SYLVA_SOURCE_PARAMS_DIR);
+#endif
+  return dirs;
+}
+
+}  // namespace
+
+std::string builtinParamsNames() {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const fs::path& dir : paramsFolders())
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string n = it->path().filename().string();
+      if (n.rfind("spreading_", 0) == 0 && it->path().extension() == ".json") {
+        const std::string name = it->path().stem().string().substr(10);
+        if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+      }
+    }
+  std::sort(names.begin(), names.end());
+  return names.empty() ? std::string("none installed") : joined(names);
+}
+
+fs::path resolveParamsFile(const std::string& nameOrPath) {
+  const fs::path given(nameOrPath);
+  if (fs::exists(given) || nameOrPath.find('/') != std::string::npos || given.has_extension()) return given;
+  for (const fs::path& dir : paramsFolders()) {
+    const fs::path p = dir / ("spreading_" + nameOrPath + ".json");
+    if (fs::is_regular_file(p)) return p;
+  }
+  throw Error("--params", "'" + nameOrPath + "' is neither a file nor a built-in parameter set (built-in: " +
+                              builtinParamsNames() + ")");
+}
+
+void addOrganiseOption(CLI::App& cmd, std::string& organise, bool& deprecatedOuster) {
+  cmd.add_option("--organise", organise,
+                 "none, or ouster: organise a RELLIS-3D Ouster OS1-64 .bin into its 64 x 2048 range image")
+      ->capture_default_str();
+  cmd.add_flag("--ouster", deprecatedOuster, "Deprecated spelling of --organise ouster")->group("Deprecated");
+}
+
+bool organiseOuster(const std::string& organise, bool deprecatedOuster) {
+  if (deprecatedOuster) {
+    std::fprintf(stderr, "sylva: warning: --ouster is deprecated: use --organise ouster\n");
+    return true;
+  }
+  if (organise == "ouster") return true;
+  if (organise != "none") throw Error("--organise", "expected none or ouster, got '" + organise + "'");
+  return false;
+}
+
+int threadCount(int requested) {
+  if (requested < 0 || requested > 256) throw Error("--threads", "must be 0 (all cores) or 1..256, got " + std::to_string(requested));
+  if (requested > 0) return requested;
+  return std::max(1, cv::getNumberOfCPUs());
+}
+
+fs::path modelFile(const std::string& modelOption) {
+  const fs::path p(modelOption);
+  return fs::is_directory(p) ? p / "model.json" : p;
+}
+
+std::vector<io::DatasetItem> itemsFromInputs(const std::vector<std::string>& inputs,
+                                             const std::string& givenLayout) {
+  const std::string layoutName = canonicalLayout(givenLayout);
+  const io::BandLayout* layout = &io::findLayout(layoutName);
   const std::size_t perImage = layout->slots.size();
   if (inputs.empty() || inputs.size() % perImage != 0) {
     std::string slots;
@@ -130,7 +222,7 @@ std::vector<io::DatasetItem> itemsFromInputs(const std::vector<std::string>& inp
     io::DatasetItem item;
     item.layout = layoutName;
     for (std::size_t k = 0; k < perImage; ++k) item.files.emplace_back(inputs[i + k]);
-    item.id = item.files.front().stem().string();
+    item.id = inputId(item.files.front());
     for (const io::DatasetItem& other : items)
       if (other.id == item.id)
         throw Error("--input", "two images have the id '" + item.id + "' (" + other.files.front().string() +
@@ -138,6 +230,36 @@ std::vector<io::DatasetItem> itemsFromInputs(const std::vector<std::string>& inp
     items.push_back(std::move(item));
   }
   return items;
+}
+
+std::string printableMessage(const std::string& in) {
+  std::string s = in;
+  for (std::size_t at = s.find("[json.exception."); at != std::string::npos; at = s.find("[json.exception.", at)) {
+    const std::size_t end = s.find(']', at);
+    if (end == std::string::npos) break;
+    std::size_t after = end + 1;
+    while (after < s.size() && s[after] == ' ') ++after;
+    s.replace(at, after - at, "not valid JSON: ");
+  }
+  std::string out;
+  bool lastBad = false;
+  for (std::size_t i = 0; i < s.size();) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    std::size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    bool ok = len > 0 && i + len <= s.size() && (len > 1 || (c >= 0x20 && c != 0x7f));
+    for (std::size_t k = 1; ok && k < len; ++k) ok = (static_cast<unsigned char>(s[i + k]) & 0xC0) == 0x80;
+    if (ok) {
+      out.append(s, i, len);
+      lastBad = false;
+      i += len;
+    } else {
+      if (!lastBad) out += '?';
+      lastBad = true;
+      ++i;
+    }
+  }
+  if (out.size() > 400) out = out.substr(0, 397) + "...";
+  return out;
 }
 
 std::string itemErrorLine(const std::vector<fs::path>& files, const std::exception& e) {
@@ -158,7 +280,7 @@ std::string itemErrorLine(const std::vector<fs::path>& files, const std::excepti
       (subject.find('/') != std::string::npos ||
        std::any_of(files.begin(), files.end(), [&](const fs::path& f) { return f.string() == subject; }));
   if (!namesFile && !files.empty()) message = files.front().string() + ": " + message;
-  return "sylva: error: " + message;
+  return "sylva: error: " + printableMessage(message);
 }
 
 std::string reportItemError(Context& ctx, const std::vector<fs::path>& files, const std::exception& e) {
@@ -169,8 +291,12 @@ std::string reportItemError(Context& ctx, const std::vector<fs::path>& files, co
   return line.substr(std::string("sylva: error: ").size());
 }
 
-Progress::Progress(std::size_t total, bool quiet, std::string what)
-    : total_(total), quiet_(quiet), what_(std::move(what)), start_(std::chrono::steady_clock::now()) {}
+Progress::Progress(std::size_t total, const Context& ctx, std::string what)
+    : total_(total),
+      quiet_(ctx.quiet),
+      what_(std::move(what)),
+      label_(ctx.progressLabel.empty() ? std::string() : ctx.progressLabel + ": "),
+      start_(std::chrono::steady_clock::now()) {}
 
 double Progress::elapsedSeconds() const { return millisecondsSince(start_) / 1000.0; }
 
@@ -179,7 +305,8 @@ void Progress::step(const std::string& id) {
   if (quiet_) return;
   const double s = elapsedSeconds();
   const double rate = s > 0 ? static_cast<double>(done_) / s : 0.0;
-  std::fprintf(stderr, "[%zu/%zu] %s ... %.1f %s/s\n", done_, total_, id.c_str(), rate, what_.c_str());
+  std::fprintf(stderr, "%s[%zu/%zu] %s ... %.1f %s/s\n", label_.c_str(), done_, total_, id.c_str(), rate,
+               what_.c_str());
   std::fflush(stderr);
 }
 

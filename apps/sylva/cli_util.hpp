@@ -39,11 +39,46 @@ void addIndexParamOptions(CLI::App& cmd, spectral::IndexParams& params);
 // an option. Rethrows `e` with the option as subject when the field maps to one.
 [[noreturn]] void rethrowNamingOption(const Error& e);
 
+// The id of an item given as files (`--input`): the first file's stem without a trailing role
+// suffix `_image`, `_rgb`, `_rgbn`, `_nir` or `_red` — the suffixes the datasets' files carry —
+// so `--input .../cwfid/images/002_image.png` has the id `002`, as in the dataset cwfid:DIR, and
+// `--input good_001_rgb.png good_001_nir.png` the id `good_001`, as in synthetic:DIR.
+std::string inputId(const std::filesystem::path& firstFile);
+
+// Layout names are case-insensitive ("CWFID" = "cwfid"); returns the registered name or throws
+// Error(option, "unknown layout ... (known: ...)").
+std::string canonicalLayout(const std::string& name, const std::string& option = "--layout");
+
+// `--params NAME`: a file path, or a built-in parameter set NAME (data/params/spreading_NAME.json,
+// found in the install's share/sylva/params or the source tree's data/params). Throws
+// Error("--params", ...) listing the built-in names when neither exists.
+std::filesystem::path resolveParamsFile(const std::string& nameOrPath);
+std::string builtinParamsNames();
+
+// `--organise none|ouster` (every command that reads RELLIS/Ouster .bin files with --input), with
+// the old `--ouster` flag of the benches as a deprecated alias.
+void addOrganiseOption(CLI::App& cmd, std::string& organise, bool& deprecatedOuster);
+// True for "ouster" (or the deprecated flag, with a warning); throws Error("--organise", ...).
+bool organiseOuster(const std::string& organise, bool deprecatedOuster);
+
+// `--threads N`: the same rule in every command: 0 (the default) = all cores, N > 0 = N threads.
+// Returns the effective count; throws Error("--threads", ...) outside 0..256.
+int threadCount(int requested);
+
+// `--model DIR` (the folder `sylva train structure --out DIR` writes) -> DIR/model.json; a file
+// path is returned as given.
+std::filesystem::path modelFile(const std::string& modelOption);
+
 // Items for `--input FILE... --layout NAME`: files are taken layout.slots.size() at a time, the id
-// is the first file's stem. Throws Error("--layout", ...) for an unknown layout (listing the known
+// is inputId(first file). Throws Error("--layout", ...) for an unknown layout (listing the known
 // ones) and Error("--input", ...) for a file count that does not fit the layout or duplicate ids.
 std::vector<io::DatasetItem> itemsFromInputs(const std::vector<std::string>& inputs,
                                              const std::string& layout);
+
+// A message made fit for one terminal line: control bytes and invalid UTF-8 (a binary file read as
+// text) become '?', runs of them collapse, JSON parser codes ("[json.exception.parse_error.101]")
+// become "not valid JSON:", and the line is cut at 400 characters.
+std::string printableMessage(const std::string& message);
 
 // The one line for a failed item, already prefixed with "sylva: error: ". `files` are the item's
 // input paths (first one is the fallback subject).
@@ -53,10 +88,11 @@ std::string itemErrorLine(const std::vector<std::filesystem::path>& files, const
 std::string reportItemError(Context& ctx, const std::vector<std::filesystem::path>& files,
                             const std::exception& e);
 
-// "[12/40] 005 ... 23.1 items/s" on stderr after each item, unless --quiet.
+// "[12/40] 005 ... 23.1 items/s" on stderr after each item, unless --quiet; prefixed with
+// ctx.progressLabel when a command runs several stages ("demo [3/6] detect + eval sun/mndvi: ").
 class Progress {
  public:
-  Progress(std::size_t total, bool quiet, std::string what = "items");
+  Progress(std::size_t total, const Context& ctx, std::string what = "items");
   void step(const std::string& id);
   double elapsedSeconds() const;
 
@@ -65,6 +101,7 @@ class Progress {
   std::size_t done_ = 0;
   bool quiet_;
   std::string what_;
+  std::string label_;
   std::chrono::steady_clock::time_point start_;
 };
 

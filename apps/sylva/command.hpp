@@ -2,9 +2,14 @@
 //
 // Each apps/sylva/<name>_command.cpp defines one register function that adds its subcommand to
 // the root CLI::App and sets a callback. Callbacks report failure by throwing sylva::Error (main
-// prints "sylva: error: <what>" and exits 1) or, for batch runs that skipped bad items and
-// finished the rest, by setting `exitCode` to a non-zero value.
+// prints "sylva: error: <what>" and exits 1, or 64 when the error names an option) or, for batch
+// runs that skipped bad items and finished the rest, through finishBatch (run_report.hpp).
+// The shared pieces a command adopts (docs/architecture.md "How the CLI is organised"):
+// output_folder.hpp (--out, --overwrite, --resume), run_report.hpp (report.json),
+// interrupt.hpp (SIGINT/SIGTERM), product_writer.hpp (all-or-nothing files).
 #pragma once
+
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -12,13 +17,17 @@ namespace sylva::cli {
 
 struct Context {
   int exitCode = 0;
-  bool quiet = false;  // --quiet: no progress lines on stderr
+  bool quiet = false;         // --quiet: no progress lines on stderr
+  std::string progressLabel;  // prefix of progress lines while a command runs one of its stages
 };
 
-// Exit codes: 0 success; 1 the command failed as a whole (bad option, unreadable dataset, ...);
-// 2 a batch finished but skipped at least one bad item; CLI11 parse errors keep CLI11's codes.
+// Exit codes (docs/cli.md "Exit codes"): 0 success; 1 the command failed as a whole (unreadable
+// dataset, every item of a batch failed, ...); 2 a batch finished but skipped at least one bad
+// item; 64 (EX_USAGE) a usage error: unknown command or option, missing or bad option value;
+// 130 interrupted (SIGINT / SIGTERM; interrupt.hpp).
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitItemErrors = 2;
+inline constexpr int kExitUsage = 64;
 
 void registerIndexCommand(CLI::App& app, Context& ctx);
 void registerDetectCommand(CLI::App& app, Context& ctx);

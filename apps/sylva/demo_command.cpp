@@ -9,6 +9,9 @@
 
 #include "cli_util.hpp"
 #include "command.hpp"
+#include "interrupt.hpp"
+#include "output_folder.hpp"
+#include "run_report.hpp"
 #include "synth_run.hpp"
 #include "sylva/io/atomic_write.hpp"
 #include "vegetation_run.hpp"
@@ -62,6 +65,7 @@ struct DemoOptions {
   std::string out;
   std::uint64_t seed = 1;
   std::string size = "640x480";
+  RerunOptions rerun;
 };
 
 struct DemoColumn {
@@ -70,14 +74,27 @@ struct DemoColumn {
 };
 
 void runDemo(const DemoOptions& o, Context& ctx) {
-  const auto start = std::chrono::steady_clock::now();
   const fs::path out(o.out);
   const cv::Size size = parseSize(o.size, "--size");
   const std::vector<DemoMethod> methods = demoMethods();
+  prepareOutputFolder(out, o.rerun, "demo");
+  RunReport report("demo", out);
+  report.parameters() = {{"width", size.width}, {"height", size.height}, {"bit_depth", 8},
+                         {"seed", o.seed},      {"spectra", "baked"}};
+  report.setPlanned(kLights.size() * methods.size());
 
   std::vector<DemoColumn> columns;
   json runs = json::object(), scenes = json::object();
   std::size_t sceneCount = 0;
+  // Labelled stages: 2 renders + 2 x 2 detect + eval runs.
+  const std::size_t stageCount = kLights.size() * (1 + methods.size());
+  std::size_t stage = 0;
+  const auto nextStage = [&](const std::string& what) {
+    ++stage;
+    ctx.progressLabel = "demo [" + std::to_string(stage) + "/" + std::to_string(stageCount) + "] " + what;
+    if (!ctx.quiet) std::fprintf(stderr, "%s\n", ctx.progressLabel.c_str());
+  };
+  try {
   for (const DemoLight& light : kLights) {
     SynthRequest req;
     req.outDir = out / light.name / "scenes";
@@ -88,38 +105,57 @@ void runDemo(const DemoOptions& o, Context& ctx) {
     req.base.seed = o.seed;
     req.base.activeNir = light.activeNir;
     req.base.bitDepth = 8;
+    nextStage("render " + light.name + " scenes");
+    const auto t0 = std::chrono::steady_clock::now();
     generateDataset(req, ctx);
+    throwIfInterrupted();  // the scenes done are listed in their manifest
+    report.addStage("render", millisecondsSince(t0));
     const io::Dataset dataset = io::openDataset("synthetic:" + req.outDir.string());
     sceneCount += dataset.items.size();
     scenes[light.name] = {{"dataset", dataset.spec}, {"count", dataset.items.size()}, {"active_nir", light.activeNir}};
 
     for (const DemoMethod& m : methods) {
+      const std::string key = light.name + "/" + m.name;
+      nextStage("detect + eval " + key);
+      const auto t1 = std::chrono::steady_clock::now();
       DetectRun run;
       run.items = dataset.items;
       run.params = m.params;
       run.outDir = out / light.name / m.name;
       run.inputs = {{"dataset", dataset.spec}};
       runIndexDetection(run, ctx);
-      EvalOutcome ev = evaluatePredictions(dataset, run.outDir, ctx);
+      EvalOutcome ev = evaluatePredictions(dataset, run.outDir, ctx, eval::Protocol::Pixel, {}, run.outDir);
+      ev.json["outputs"].push_back("eval.json");
       io::writeJsonAtomic(run.outDir / "eval.json", ev.json);
-      const std::string key = light.name + "/" + m.name;
+      report.addStage("detect_eval", millisecondsSince(t1));
       runs[key] = {{"label", m.label + " " + light.label},
                    {"active_nir", light.activeNir},
                    {"dataset", dataset.spec},
                    {"parameters", paramsJson(m.params)},
-                   {"outputs", run.outDir.string()},
+                   {"outputs", report.relative(run.outDir)},
                    {"metrics", ev.json["metrics"]}};
+      report.addItem(key, {{"label", m.label + " " + light.label}, {"metrics", ev.json["metrics"]}});
       columns.push_back({m.label + " " + light.label, std::move(ev.report)});
     }
   }
+  } catch (const Interrupted&) {
+    ctx.progressLabel.clear();
+    report.markInterrupted();
+    report.addFilesUnder(out);
+    report.write();
+    throw Interrupted(std::to_string(report.written()) + " of " + std::to_string(stageCount - kLights.size()) +
+                      " run(s) done; " + (out / "report.json").string() + " is marked interrupted");
+  }
+  ctx.progressLabel.clear();
 
   // eval.json: the primary run (NDVI >= 0.3 under sun) at the top, in the eval.json shape, and
   // every run under "runs".
-  json evalJson = reportHead("demo");
-  evalJson["primary"] = kLights.front().name + "/" + methods.front().name;
-  evalJson.update(columns.front().report.toJson());
-  evalJson["runs"] = runs;
-  io::writeJsonAtomic(out / "eval.json", evalJson);
+  RunReport evalReport("demo", out);
+  evalReport.parameters() = report.parameters();
+  evalReport.extra()["primary"] = kLights.front().name + "/" + methods.front().name;
+  evalReport.extra().update(columns.front().report.toJson());
+  evalReport.extra()["runs"] = runs;
+  evalReport.write("eval.json");
 
   // The human summary: what was made, then IoU per run and lighting group.
   std::string s = "sylva demo: " + std::to_string(sceneCount) + " synthetic scenes (" +
@@ -152,13 +188,10 @@ void runDemo(const DemoOptions& o, Context& ctx) {
        "\nwhy MNDVI and the LED do not help here: docs/methods.md, \"synth v1\", claim test\n";
   io::writeFileAtomic(out / "summary.txt", s);
 
-  json report = reportHead("demo");
-  report["scenes"] = scenes;
-  report["scene_params"] = {{"width", size.width}, {"height", size.height}, {"bit_depth", 8},
-                            {"seed", o.seed},      {"spectra", "baked"}};
-  report["runs"] = runs;
-  report["timings"] = {{"total_seconds", millisecondsSince(start) / 1000.0}};
-  io::writeJsonAtomic(out / "report.json", report);
+  report.extra()["scenes"] = scenes;
+  report.extra()["runs"] = runs;
+  report.addFilesUnder(out);
+  report.write();
 
   std::printf("%s", s.c_str());
   std::fflush(stdout);
@@ -170,7 +203,8 @@ void registerDemoCommand(CLI::App& app, Context& ctx) {
   CLI::App* cmd = app.add_subcommand(
       "demo", "End-to-end demo on built-in synthetic scenes: generate, detect, evaluate, summarise");
   auto opts = std::make_shared<DemoOptions>();
-  cmd->add_option("--out", opts->out, "Output folder")->required();
+  cmd->add_option("-o,--out", opts->out, "Output folder (new or empty; see --overwrite)")->required();
+  addRerunOptions(*cmd, opts->rerun, false);
   cmd->add_option("--seed", opts->seed, "Random seed of the scenes")->capture_default_str();
   cmd->add_option("--size", opts->size, "Scene size WIDTHxHEIGHT")->capture_default_str();
   cmd->footer(

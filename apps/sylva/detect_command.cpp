@@ -5,6 +5,7 @@
 
 #include "cli_util.hpp"
 #include "command.hpp"
+#include "output_folder.hpp"
 #include "sylva/io/dataset.hpp"
 #include "vegetation_run.hpp"
 
@@ -15,7 +16,8 @@ struct DetectOptions {
   std::string method = "index";
   std::string index = "ndvi";
   std::string threshold = "0.3";
-  bool seed = false;
+  bool seed = false;            // --seed-rule
+  bool deprecatedSeed = false;  // --seed (flag; a number everywhere else)
   double tau = vegetation::IndexDetectorParams{}.tau;
   double eta = vegetation::IndexDetectorParams{}.eta;
   std::string dataset;
@@ -23,10 +25,14 @@ struct DetectOptions {
   std::string layout;
   std::string out;
   bool debugImages = false;
+  std::string products = "mask,score,overlay";
+  bool noScores = false;
+  CLI::Option* productsOpt = nullptr;
+  RerunOptions rerun;
   spectral::IndexParams indexParams;
   CLI::Option* tauOpt = nullptr;
   CLI::Option* etaOpt = nullptr;
-  std::vector<CLI::Option*> indexOnly;  // --index, --threshold, --seed, --tau, --eta
+  std::vector<CLI::Option*> indexOnly;  // --index, --threshold, --seed-rule, --tau, --eta
   SpreadingOptions spreading;
 };
 
@@ -36,13 +42,13 @@ vegetation::IndexDetectorParams detectorParams(const DetectOptions& o) {
   const auto kinds = parseIndexList(o.index, "--index");
   if (kinds.size() != 1) throw Error("--index", "detect takes one index, got '" + o.index + "'");
   p.index = kinds.front();
-  if (o.seed) {
+  if (o.seed || o.deprecatedSeed) {
     p.mode = vegetation::ThresholdMode::Seed;
     p.tau = o.tau;
     p.eta = o.eta;
   } else if ((o.tauOpt && o.tauOpt->count()) || (o.etaOpt && o.etaOpt->count())) {
-    throw Error(o.tauOpt->count() ? "--tau" : "--eta", "only applies with --seed");
-  } else if (o.threshold == "otsu" || o.threshold == "Otsu") {
+    throw Error(o.tauOpt->count() ? "--tau" : "--eta", "only applies with --seed-rule");
+  } else if (o.threshold == "otsu" || o.threshold == "Otsu" || o.threshold == "OTSU") {
     p.mode = vegetation::ThresholdMode::Otsu;
   } else {
     p.mode = vegetation::ThresholdMode::Fixed;
@@ -83,23 +89,36 @@ std::unique_ptr<vegetation::Detector> makeMethod(const DetectOptions& o) {
 }
 
 void runDetect(const DetectOptions& o, Context& ctx) {
+  if (o.deprecatedSeed)
+    std::fprintf(stderr, "sylva: warning: --seed (the seed rule) is deprecated: use --seed-rule (--seed is a number "
+                         "in every other command)\n");
   const std::unique_ptr<vegetation::Detector> detector = makeMethod(o);
   DetectRun run;
   run.detector = detector.get();
   run.debugImages = o.debugImages;
+  if (o.noScores && o.productsOpt->count()) throw Error("--no-scores", "excludes --products (say it in --products)");
+  run.products = parseProducts(o.noScores ? "mask,overlay" : o.products);
   run.outDir = o.out;
+  const std::string layout = o.layout.empty() ? std::string() : canonicalLayout(o.layout);
   if (!o.dataset.empty()) {
     const io::Dataset ds = io::openDataset(o.dataset);
     run.items = ds.items;
+    // --layout with a dataset overrides every item's layout (as in train spreading).
+    if (!layout.empty())
+      for (io::DatasetItem& item : run.items) item.layout = layout;
     run.inputs = {{"dataset", ds.spec}, {"kind", ds.kind}, {"root", ds.root.string()}};
+    if (!layout.empty()) run.inputs["layout"] = layout;
   } else if (!o.inputs.empty()) {
-    if (o.layout.empty())
+    if (layout.empty())
       throw Error("--layout", "required with --input (known: " + knownLayouts() + ")");
-    run.items = itemsFromInputs(o.inputs, o.layout);
-    run.inputs = {{"files", o.inputs}, {"layout", o.layout}};
+    run.items = itemsFromInputs(o.inputs, layout);
+    run.inputs = {{"files", o.inputs}, {"layout", layout}};
   } else {
     throw Error("--dataset", "give --dataset SPEC or --input FILE... --layout NAME");
   }
+  // The folder is checked (and cleared or resumed) before any item is computed.
+  const PreviousRun previous = prepareOutputFolder(o.out, o.rerun, "detect vegetation");
+  run.finished = previous.finishedItems(o.out);
 
   const DetectOutcome res = runDetection(run, ctx);
   std::printf("sylva detect: %s: %zu of %zu item(s) written to %s", detector->name().c_str(), res.written,
@@ -115,6 +134,10 @@ void runDetect(const DetectOptions& o, Context& ctx) {
 void registerDetectCommand(CLI::App& app, Context& ctx) {
   CLI::App* detect = app.add_subcommand("detect", "Detect a class of things in images (vegetation)");
   detect->require_subcommand(1);
+  detect->footer(
+      "Example:\n"
+      "  sylva detect vegetation --dataset cwfid:../shared/data/cwfid --index ndvi --threshold 0.3 --out OUT-ndvi\n"
+      "Run 'sylva detect vegetation --help' for its options and more examples.");
   CLI::App* veg = detect->add_subcommand(
       "vegetation",
       "Find vegetation: threshold a vegetation index (fixed, Otsu, or the NDVI+MNDVI seed rule of §6.4), or "
@@ -131,27 +154,36 @@ void registerDetectCommand(CLI::App& app, Context& ctx) {
                       "Fixed threshold (vegetation where index >= value; <= for cive) or 'otsu' for a "
                       "per-image Otsu threshold")
           ->capture_default_str();
-  CLI::Option* seed = veg->add_flag("--seed", opts->seed,
+  CLI::Option* seed = veg->add_flag("--seed-rule", opts->seed,
                                     "Seed rule of §6.4 step 1: NDVI >= tau AND MNDVI >= eta (ignores --index)");
+  CLI::Option* oldSeed =
+      veg->add_flag("--seed", opts->deprecatedSeed, "Deprecated spelling of --seed-rule")->group("Deprecated");
+  oldSeed->excludes(thr);
   opts->tauOpt = veg->add_option("--tau", opts->tau, "NDVI threshold of the seed rule (tau_up, §6.4)")
                      ->capture_default_str();
   opts->etaOpt = veg->add_option("--eta", opts->eta, "MNDVI threshold of the seed rule (eta_up, §6.4)")
                      ->capture_default_str();
   seed->excludes(thr);
-  opts->indexOnly = {idx, thr, seed, opts->tauOpt, opts->etaOpt};
+  opts->indexOnly = {idx, thr, seed, oldSeed, opts->tauOpt, opts->etaOpt};
   addIndexParamOptions(*veg, opts->indexParams);
   addSpreadingOptions(*veg, opts->spreading);
   veg->add_flag("--debug-images", opts->debugImages,
                 "Also write the method's intermediate products (<id>_<name>.png/.tiff, <id>_score.png)");
+  opts->productsOpt = veg->add_option("--products", opts->products,
+                                      "Per-item files to write: mask (always), score (float TIFF), overlay")
+                          ->capture_default_str();
+  veg->add_flag("--no-scores", opts->noScores, "Skip the float score TIFFs (= --products mask,overlay)");
+  addRerunOptions(*veg, opts->rerun, true);
 
   CLI::Option* ds = veg->add_option("--dataset", opts->dataset,
                                     "Dataset spec: cwfid:DIR, csv:FILE (or FILE.csv), synthetic:DIR");
-  CLI::Option* in = veg->add_option("--input", opts->inputs,
+  CLI::Option* in = veg->add_option("-i,--input", opts->inputs,
                                     "Image file(s); with a multi-file layout give the files of each "
                                     "image in slot order (e.g. a_rgb.png a_nir.png b_rgb.png b_nir.png)");
-  veg->add_option("--layout", opts->layout, "Band layout of --input files: " + knownLayouts());
+  veg->add_option("--layout", opts->layout,
+                  "Band layout of --input files, or of every dataset item (overrides the dataset's): " + knownLayouts());
   ds->excludes(in);
-  veg->add_option("--out", opts->out, "Output folder")->required();
+  veg->add_option("-o,--out", opts->out, "Output folder (new or empty; see --overwrite, --resume)")->required();
 
   veg->footer(
       "Outputs in OUT: <id>_mask.png (0/255, 255 = vegetation), <id>_score.tiff (float32 index, NaN\n"
@@ -163,16 +195,19 @@ void registerDetectCommand(CLI::App& app, Context& ctx) {
       "Method specs: index:NAME (default threshold), index:NAME@T, index:NAME@otsu, index:vinorm@M/N,\n"
       "seed, seed@TAU/ETA, spreading, spreading@KEY=VALUE[/KEY=VALUE...] (docs/cli.md).\n"
       "A bad item prints one 'sylva: error: <file>: <problem>' line and is skipped; the exit code is\n"
-      "then 2.\n\n"
-      "Examples:\n"
+      "then 2 (1 when every item failed). OUT must be new or empty: --overwrite replaces an earlier run's\n"
+      "files, --resume finishes an interrupted run. Ctrl-C stops after the current item (exit 130).\n\n"
+      "Examples (after `sylva demo --out demo-out`):\n"
       "  sylva detect vegetation --dataset cwfid:../shared/data/cwfid --method index --index ndvi \\\n"
       "      --threshold 0.3 --out OUT\n"
-      "  sylva detect vegetation --dataset cwfid:../shared/data/cwfid --threshold otsu --out OUT-otsu\n"
-      "  sylva detect vegetation --dataset synthetic:scenes --seed --tau 0.429 --eta 0.961 --out OUT\n"
-      "  sylva detect vegetation --dataset synthetic:scenes --method index:mndvi@otsu --out OUT\n"
-      "  sylva detect vegetation --dataset cwfid:../shared/data/cwfid --method spreading --debug-images \\\n"
-      "      --set spreading.spreadScale=1.8 --out OUT\n"
-      "  sylva detect vegetation --input a_rgb.png a_nir.png --layout rgb+nir --index savi --out OUT");
+      "  sylva detect vegetation --dataset cwfid:../shared/data/cwfid --threshold otsu --no-scores --out OUT-otsu\n"
+      "  sylva detect vegetation --dataset synthetic:demo-out/sun/scenes --seed-rule --tau 0.429 --eta 0.961 \\\n"
+      "      --out OUT-seed\n"
+      "  sylva detect vegetation --dataset synthetic:demo-out/led/scenes --method index:mndvi@otsu --out OUT-mndvi\n"
+      "  sylva detect vegetation --dataset synthetic:demo-out/sun/scenes --method spreading --params synthetic \\\n"
+      "      --debug-images --set spreading.spreadScale=1.8 --out OUT-spreading\n"
+      "  sylva detect vegetation --input demo-out/sun/scenes/good_001_rgb.png demo-out/sun/scenes/good_001_nir.png \\\n"
+      "      --layout rgb+nir --index savi --out OUT-savi");
   veg->callback([opts, &ctx] { runDetect(*opts, ctx); });
 }
 

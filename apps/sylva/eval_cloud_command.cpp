@@ -1,5 +1,6 @@
 // sylva eval cloud: score per-point predictions (<id>.label from `sylva classify cloud`) against a
 // labelled point-cloud dataset under a grouping.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -11,6 +12,10 @@
 #include "cli_util.hpp"
 #include "cloud_support.hpp"
 #include "command.hpp"
+#include "interrupt.hpp"
+#include "output_folder.hpp"
+#include "render.hpp"
+#include "run_report.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/eval/multiclass_metrics.hpp"
 #include "sylva/io/atomic_write.hpp"
@@ -26,12 +31,16 @@ struct EvalCloudOptions {
   std::string out;
   std::string split = "auto";
   int sectors = 0;
+  RerunOptions rerun;
 };
 
 nlohmann::json nanToNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 void runEvalCloud(const EvalCloudOptions& o, Context& ctx) {
-  if (!std::filesystem::is_directory(o.pred)) throw Error(o.pred, "prediction folder not found");
+  if (std::filesystem::is_regular_file(o.pred))
+    throw Error(o.pred, "--pred takes the folder holding <id>.label (the --out of sylva classify cloud), not a file");
+  if (!std::filesystem::is_directory(o.pred))
+    throw Error(o.pred, "prediction folder not found (--pred takes the --out folder of sylva classify cloud)");
   const io::CloudDataset ds = io::openCloudDataset(o.dataset);
   const io::LabelGrouping g = (o.grouping == "structure" || o.grouping == "munoz")
                                   ? io::builtinGrouping(ds.kind + "-" + o.grouping)
@@ -56,15 +65,33 @@ void runEvalCloud(const EvalCloudOptions& o, Context& ctx) {
     throw Error("--sectors", "azimuth sectors need an organised (Ouster) dataset such as rellis:DIR");
   const io::CloudSplit split = o.sectors ? resolveSectorSplit(o.split, o.sectors, false) : resolveSplit(o.split, ds, false);
   const std::vector<io::CloudItem> items = splitItems(ds, o.sectors ? io::CloudSplit::All : split);
+  // eval.json goes to OUT (a folder, default PRED); the old `--out FILE.json` is deprecated.
+  const std::string outArg = o.out.empty() ? o.pred : o.out;
+  std::filesystem::path out;
+  const bool fileOut = deprecatedFileOut(outArg, "eval cloud", "eval.json");
+  if (fileOut) {
+    out = outArg;
+    if (std::filesystem::exists(out) && !o.rerun.overwrite) throw Error(outArg, "exists; give --overwrite to replace it");
+  } else {
+    prepareOutputFolder(outArg, o.rerun, "eval cloud", "eval.json", /*exclusive=*/false);
+    out = std::filesystem::path(outArg) / "eval.json";
+  }
+  RunReport report("eval cloud", out.parent_path());
+  report.parameters() = {{"dataset", o.dataset}, {"grouping", g.name}, {"pred", o.pred},
+                         {"split", io::toString(split)}, {"sectors", o.sectors}};
+  report.setPlanned(items.size());
   eval::MulticlassConfusion pooled(names);
   std::map<std::uint32_t, std::vector<std::uint64_t>> bySource;  // id -> counts per predicted class (+unclassified)
-  nlohmann::json perItem = nlohmann::json::array();
   std::uint64_t unclassifiedTruth = 0;
-  Progress progress(items.size(), ctx.quiet, "clouds");
-  std::size_t failed = 0;
+  Progress progress(items.size(), ctx, "clouds");
   for (const auto& it : items) {
+    if (interruptRequested()) {
+      report.markInterrupted();
+      break;
+    }
     const std::filesystem::path labelPath = pred / (it.id + ".label");
     try {
+      const auto t0 = std::chrono::steady_clock::now();
       if (!it.hasTruth) throw Error(it.cloud.string(), "item has no truth labels");
       const PointCloud cloud = io::loadCloudItem(it);
       const std::vector<std::uint32_t> p = io::readLabelFile(labelPath, static_cast<long long>(cloud.size()));
@@ -103,11 +130,11 @@ void runEvalCloud(const EvalCloudOptions& o, Context& ctx) {
       }
       unclassifiedTruth += itemUnclassified;
       pooled += conf;
-      perItem.push_back({{"id", it.id},
-                         {"points", cloud.size()},
-                         {"unclassified_truth_points", itemUnclassified},
-                         {"balanced_accuracy", nanToNull(conf.balancedAccuracy())},
-                         {"overall_accuracy", nanToNull(conf.overallAccuracy())}});
+      nlohmann::json fields = {{"points", cloud.size()},
+                               {"unclassified_truth_points", itemUnclassified},
+                               {"balanced_accuracy", nanToNull(conf.balancedAccuracy())},
+                               {"overall_accuracy", nanToNull(conf.overallAccuracy())}};
+      std::vector<std::pair<std::string, std::filesystem::path>> outputs;
       if (ds.layout == io::CloudLayout::Ouster64) {
         // Truth (top) over prediction (bottom) as range-image strips; ignored truth grey.
         const io::RangeImage ri = io::ousterRangeImage(cloud);
@@ -120,11 +147,14 @@ void runEvalCloud(const EvalCloudOptions& o, Context& ctx) {
             if (ri.index.at<int>(r, c) < 0) tc.at<int>(r, c) = -1;
         cv::Mat both;
         cv::vconcat(renderClassStrip(tc, colors, 4), renderClassStrip(cellClassImage(ri, predicted), colors, 4), both);
-        io::writeImageAtomic(pred / (it.id + "_truth_vs_pred.png"), both);
+        const std::filesystem::path picture = out.parent_path() / (it.id + "_truth_vs_pred.png");
+        io::writeImageAtomic(picture, withLegend(both, names, colors));
+        outputs.emplace_back("truth_vs_pred", picture);
       }
+      report.addStage("score", millisecondsSince(t0));
+      report.addItem(it.id, std::move(fields), outputs);
     } catch (const std::exception& e) {
-      ++failed;
-      perItem.push_back({{"id", it.id}, {"error", reportItemError(ctx, {labelPath}, e)}});
+      report.addFailedItem(it.id, reportItemError(ctx, {labelPath}, e));
     }
     progress.step(it.id);
   }
@@ -143,18 +173,26 @@ void runEvalCloud(const EvalCloudOptions& o, Context& ctx) {
                        {"points", total},
                        {"predicted", predictedAs}});
   }
-  const std::filesystem::path out = o.out.empty() ? pred / "eval.json" : std::filesystem::path(o.out);
-  const nlohmann::json result = {{"metrics", pooled.toJson()},
-                                 {"dataset", o.dataset},
-                                 {"grouping", g.name},
-                                 {"split", io::toString(split)},
-                                 {"sectors", o.sectors},
-                                 {"items", perItem},
-                                 {"unclassified_truth_points", unclassifiedTruth},
-                                 {"per_source_label", sources},
-                                 {"count", items.size() - failed},
-                                 {"failed", failed}};
-  io::writeJsonAtomic(out, result);
+  report.extra() = {{"metrics", pooled.toJson()},
+                    {"grouping", g.name},
+                    {"sectors", o.sectors},
+                    {"unclassified_truth_points", unclassifiedTruth},
+                    {"per_source_label", sources}};
+  finishBatch(ctx, report);
+  if (report.written() == 0 && !report.interrupted()) {
+    // Nothing evaluated: no eval.json, so a failed run never replaces a good report.
+    std::printf("sylva eval cloud: none of %zu cloud(s) evaluated, nothing written\n", items.size());
+    std::fflush(stdout);
+    return;
+  }
+  if (fileOut)
+    io::writeJsonAtomic(out, report.toJson());
+  else
+    report.write("eval.json");
+  if (report.interrupted())
+    throw Interrupted(std::to_string(report.written() + report.failed()) + " of " + std::to_string(items.size()) +
+                      " cloud(s) evaluated; " + out.string() + " is marked interrupted");
+  const std::size_t failed = report.failed();
   std::printf("%-14s %9s %9s %9s\n", "class", "precision", "recall", "iou");
   for (int k = 0; k < pooled.classCount(); ++k)
     std::printf("%-14s %9.4f %9.4f %9.4f\n", names[static_cast<std::size_t>(k)].c_str(), pooled.precision(k),
@@ -176,8 +214,10 @@ void registerEvalCloudCommand(CLI::App& app, Context& ctx) {
   cmd->add_option("--dataset", o->dataset, "Labelled clouds: oakland:DIR or rellis:DIR")->required();
   cmd->add_option("--grouping", o->grouping, "structure | munoz | a grouping YAML file (must match the model)")
       ->capture_default_str();
-  cmd->add_option("--pred", o->pred, "Folder with <id>.label from 'sylva classify cloud'")->required();
-  cmd->add_option("--out", o->out, "eval.json to write (default PRED/eval.json)");
+  cmd->add_option("-p,--pred", o->pred, "Folder with <id>.label from 'sylva classify cloud'")->required();
+  cmd->add_option("-o,--out", o->out,
+                  "Folder of eval.json (default PRED); an old-style FILE.json is a deprecated alias");
+  addRerunOptions(*cmd, o->rerun, false);
   cmd->add_option("--split", o->split, "auto | train | test | all (auto: oakland -> test = odd files)")
       ->capture_default_str();
   cmd->add_option("--sectors", o->sectors,
@@ -188,8 +228,10 @@ void registerEvalCloudCommand(CLI::App& app, Context& ctx) {
       "\"precision\", \"recall\", \"iou\", \"support\"}], \"overall_accuracy\", \"balanced_accuracy\"}, \"items\",\n"
       "\"per_source_label\": [{\"id\", \"name\", \"class\", \"points\", \"predicted\": {class: count}}]}. Points whose\n"
       "truth id the grouping ignores are not scored; unclassified predictions are counted apart.\n\n"
-      "Example:\n"
-      "  sylva eval cloud --dataset oakland:../shared/data/oakland --grouping structure --pred OUT --out OUT/eval.json");
+      "Examples (after the examples of sylva classify cloud --help):\n"
+      "  sylva eval cloud --dataset oakland:../shared/data/oakland --grouping structure --pred OUT-m3\n"
+      "  sylva eval cloud --dataset rellis:../shared/data/rellis3d-example --grouping structure --pred OUT-rellis \\\n"
+      "      --sectors 8 --out eval-rellis");
   cmd->callback([o, &ctx] { runEvalCloud(*o, ctx); });
 }
 

@@ -10,6 +10,8 @@
 #include "sylva/core/error.hpp"
 #include "sylva/io/atomic_write.hpp"
 #include "sylva/io/dataset.hpp"
+#include "interrupt.hpp"
+#include "output_folder.hpp"
 #include "vegetation_run.hpp"
 
 namespace sylva::cli {
@@ -22,6 +24,7 @@ struct EvalOptions {
   std::string protocol;
   std::string out;
   bool summaryOnly = false;
+  RerunOptions rerun;
   spectral::IndexParams indexParams;
   eval::SuperpixelProtocolParams superpixels;
   SpreadingOptions spreading;
@@ -47,26 +50,56 @@ void validateSuperpixels(const eval::SuperpixelProtocolParams& p) {
   }
 }
 
+// Where eval.json goes: OUT/eval.json for a folder (default PRED), or the old `--out FILE.json`
+// (deprecated). The folder is checked before anything is computed.
+std::filesystem::path evalReportPath(const EvalOptions& o, const std::string& folderDefault) {
+  const std::string out = o.out.empty() ? folderDefault : o.out;
+  if (deprecatedFileOut(out, "eval vegetation", "eval.json")) {
+    const std::filesystem::path file(out);
+    if (std::filesystem::exists(file) && !o.rerun.overwrite)
+      throw Error(out, "exists; give --overwrite to replace it");
+    return file;
+  }
+  prepareOutputFolder(out, o.rerun, "eval vegetation", "eval.json", /*exclusive=*/false);
+  return std::filesystem::path(out) / "eval.json";
+}
+
+// Writes eval.json unless nothing was evaluated (a failed run never replaces a good report), and
+// stops with Interrupted when the run was interrupted.
+void writeEvalReport(nlohmann::json report, const std::filesystem::path& path, std::size_t evaluated) {
+  if (evaluated == 0 && !report.value("interrupted", false)) return;
+  report["outputs"].push_back(path.filename().string());
+  io::writeJsonAtomic(path, report);
+  if (report.value("interrupted", false))
+    throw Interrupted(std::to_string(report["items"].size()) + " item(s) evaluated before the interrupt; " +
+                      path.string() + " is marked interrupted");
+}
+
 void runPredEval(const EvalOptions& o, eval::Protocol protocol, Context& ctx) {
   if (o.spreading.given())
     throw Error(o.spreading.paramsOpt->count() ? "--params" : "--set", "only applies with --methods spreading");
-  if (!std::filesystem::is_directory(o.pred)) throw Error(o.pred, "prediction folder not found");
+  if (std::filesystem::is_regular_file(o.pred))
+    throw Error(o.pred, "--pred takes the folder holding <id>_mask.png (the --out of sylva detect), not a file");
+  if (!std::filesystem::is_directory(o.pred))
+    throw Error(o.pred, "prediction folder not found (--pred takes the --out folder of sylva detect)");
   const io::Dataset ds = io::openDataset(o.dataset);
-  const std::filesystem::path out =
-      o.out.empty() ? std::filesystem::path(o.pred) / "eval.json" : std::filesystem::path(o.out);
-  const EvalOutcome res = evaluatePredictions(ds, o.pred, ctx, protocol, o.superpixels);
-  io::writeJsonAtomic(out, res.json);
+  const std::filesystem::path out = evalReportPath(o, o.pred);
+  const EvalOutcome res = evaluatePredictions(ds, o.pred, ctx, protocol, o.superpixels, out.parent_path());
+  writeEvalReport(res.json, out, res.report.items().size());
   std::printf("%s", res.report.formatTable(!o.summaryOnly).c_str());
   if (protocol == eval::Protocol::Superpixel)
     std::printf("(counts are superpixels)\n");
   std::printf("sylva eval: %zu of %zu item(s) evaluated", res.report.items().size(), ds.items.size());
   if (res.failed) std::printf(" (%zu failed)", res.failed);
-  std::printf(", written to %s\n", out.string().c_str());
+  if (res.report.items().empty())
+    std::printf(", nothing written\n");
+  else
+    std::printf(", written to %s\n", out.string().c_str());
   std::fflush(stdout);
 }
 
 void runMethodsEval(const EvalOptions& o, eval::Protocol protocol, Context& ctx) {
-  if (o.out.empty()) throw Error("--out", "required with --methods (the eval.json to write)");
+  if (o.out.empty()) throw Error("--out", "required with --methods (the folder of eval.json)");
   // The specs as typed, for the report and to tell a bad spec from a bad parameter.
   std::vector<std::string> specs;
   for (std::size_t pos = 0; pos <= o.methods.size();) {
@@ -93,19 +126,23 @@ void runMethodsEval(const EvalOptions& o, eval::Protocol protocol, Context& ctx)
     rethrowNamingOption(e);
   }
   const io::Dataset ds = io::openDataset(o.dataset);
+  const std::filesystem::path out = evalReportPath(o, o.out);
   MethodsRun run;
+  run.outDir = out.parent_path();
   run.dataset = &ds;
   for (const auto& d : detectors) run.detectors.push_back(d.get());
   run.specs = std::move(specs);
   run.protocol = protocol;
   run.superpixels = o.superpixels;
   const MethodsOutcome res = evaluateMethods(run, ctx);
-  io::writeJsonAtomic(o.out, res.json);
+  std::size_t scored = 0;
+  for (const eval::MethodReport& m : res.methods) scored += m.report.items().size();
+  writeEvalReport(res.json, out, scored);
   std::printf("%s", res.table.c_str());
   std::printf("sylva eval: %zu method(s) on %zu item(s) of %s, protocol %s", detectors.size(), ds.items.size(),
               ds.spec.c_str(), std::string(eval::protocolName(protocol)).c_str());
   if (res.failed) std::printf(" (%zu failure(s))", res.failed);
-  std::printf(", written to %s\n", o.out.c_str());
+  std::printf(", written to %s\n", out.string().c_str());
   std::fflush(stdout);
 }
 
@@ -127,19 +164,27 @@ void runEval(const EvalOptions& o, Context& ctx) {
 void registerEvalCommand(CLI::App& app, Context& ctx) {
   CLI::App* evalCmd = app.add_subcommand("eval", "Evaluate predictions against ground truth");
   evalCmd->require_subcommand(1);
+  evalCmd->footer(
+      "Examples (after the first example of sylva detect --help and of sylva classify --help):\n"
+      "  sylva eval vegetation --dataset cwfid:../shared/data/cwfid --pred OUT-ndvi\n"
+      "  sylva eval cloud --dataset oakland:../shared/data/oakland --grouping structure --pred OUT-m3 --out eval-m3\n"
+      "Run 'sylva eval vegetation --help' or 'sylva eval cloud --help' for their options.");
   CLI::App* veg = evalCmd->add_subcommand(
       "vegetation", "Score vegetation masks against truth (pixel IoU, precision, recall, F1, accuracy, TNR), "
                     "or run several methods side by side and print the Table 6.1 confusion per lighting group");
   auto opts = std::make_shared<EvalOptions>();
   veg->add_option("--dataset", opts->dataset, "Dataset spec with truth: cwfid:DIR, csv:FILE, synthetic:DIR")
       ->required();
-  veg->add_option("--pred", opts->pred, "Folder holding <id>_mask.png for every item (sylva detect's --out)");
+  veg->add_option("-p,--pred", opts->pred, "Folder holding <id>_mask.png for every item (sylva detect's --out)");
   veg->add_option("--methods", opts->methods,
                   "Comma-separated method specs to run and compare: " + vegetation::detectorSpecSummary());
   veg->add_option("--protocol", opts->protocol,
                   "pixel or superpixel (§6.5: majority label per Felzenszwalb-Huttenlocher superpixel); "
                   "default superpixel with --methods, pixel with --pred");
-  veg->add_option("--out", opts->out, "eval.json to write (default PRED/eval.json; required with --methods)");
+  veg->add_option("-o,--out", opts->out,
+                  "Folder of eval.json (default PRED; required with --methods); an old-style FILE.json is a "
+                  "deprecated alias");
+  addRerunOptions(*veg, opts->rerun, false);
   veg->add_flag("--summary-only", opts->summaryOnly, "With --pred: print only the group / mean / pooled rows");
   addIndexParamOptions(*veg, opts->indexParams);
   addSpreadingOptions(*veg, opts->spreading);
@@ -161,12 +206,15 @@ void registerEvalCommand(CLI::App& app, Context& ctx) {
       "all. Superpixel protocol: a superpixel is vegetation when more than half of its pixels are; truth\n"
       "ties (exactly half) are excluded, prediction ties count as not vegetation (docs/methods.md).\n"
       "A missing or unreadable prediction / image is an item error: one 'sylva: error: <file>: <problem>'\n"
-      "line, the item is skipped, exit code 2. A bad method spec is one error line, exit 1, no output.\n\n"
-      "Examples:\n"
-      "  sylva eval vegetation --dataset cwfid:../shared/data/cwfid --pred OUT --out OUT/eval.json\n"
-      "  sylva eval vegetation --dataset synthetic:scenes --pred OUT --summary-only\n"
-      "  sylva eval vegetation --dataset synthetic:scenes --methods index:ndvi,index:mndvi,index:vinorm,spreading \\\n"
-      "      --protocol superpixel --out R.json");
+      "line, the item is skipped, exit code 2 (1 and no eval.json when nothing could be evaluated). A\n"
+      "bad method spec is one error line, exit 64, no output. An eval.json already in OUT is kept\n"
+      "unless --overwrite is given.\n\n"
+      "Examples (after `sylva demo --out demo-out` and the first example of sylva detect vegetation --help):\n"
+      "  sylva eval vegetation --dataset cwfid:../shared/data/cwfid --pred OUT\n"
+      "  sylva eval vegetation --dataset synthetic:demo-out/sun/scenes --pred demo-out/sun/ndvi --summary-only \\\n"
+      "      --out eval-ndvi\n"
+      "  sylva eval vegetation --dataset synthetic:demo-out/sun/scenes \\\n"
+      "      --methods index:ndvi,index:mndvi,index:vinorm,spreading --protocol superpixel --out methods");
   veg->callback([opts, &ctx] { runEval(*opts, ctx); });
 }
 

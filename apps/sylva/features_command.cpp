@@ -17,7 +17,13 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "cli_util.hpp"
 #include "command.hpp"
+#include "interrupt.hpp"
+#include "output_folder.hpp"
+#include "product_writer.hpp"
+#include "render.hpp"
+#include "run_report.hpp"
 #include "sylva/core/band.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/features/color.hpp"
@@ -25,7 +31,6 @@
 #include "sylva/io/atomic_write.hpp"
 #include "sylva/io/band_layout.hpp"
 #include "sylva/segmentation/graph_segmentation.hpp"
-#include "sylva/version.hpp"
 
 namespace sylva::cli {
 namespace fs = std::filesystem;
@@ -46,6 +51,7 @@ struct FeatureOptions {
   int cell = 16;
   int levels = -1;  // analysis scale: -1 = features::textureLevels(image size)
   bool literalKernel = false;
+  RerunOptions rerun;
 };
 
 double msSince(std::chrono::steady_clock::time_point t) {
@@ -54,42 +60,7 @@ double msSince(std::chrono::steady_clock::time_point t) {
 
 MultispectralImage readInput(const FeatureOptions& o) {
   std::vector<fs::path> files(o.inputs.begin(), o.inputs.end());
-  return io::readImage(o.layout, files);
-}
-
-// Viridis PNG of a float map over [lo, hi]; NaN black.
-cv::Mat colourMap(const cv::Mat& m, double lo, double hi) {
-  cv::Mat u8(m.size(), CV_8UC1);
-  const double scale = hi > lo ? 255.0 / (hi - lo) : 0.0;
-  cv::Mat nan(m.size(), CV_8UC1);
-  for (int y = 0; y < m.rows; ++y) {
-    const float* p = m.ptr<float>(y);
-    unsigned char* q = u8.ptr<unsigned char>(y);
-    unsigned char* n = nan.ptr<unsigned char>(y);
-    for (int x = 0; x < m.cols; ++x) {
-      n[x] = std::isnan(p[x]) ? 255 : 0;
-      q[x] = n[x] ? 0 : cv::saturate_cast<unsigned char>((p[x] - lo) * scale);
-    }
-  }
-  cv::Mat bgr;
-  cv::applyColorMap(u8, bgr, cv::COLORMAP_VIRIDIS);
-  bgr.setTo(cv::Scalar::all(0), nan);
-  return bgr;
-}
-
-// The value below which `fraction` of the finite values lie (display range).
-double percentile(const cv::Mat& m, double fraction) {
-  std::vector<float> v;
-  v.reserve(m.total());
-  for (int y = 0; y < m.rows; ++y) {
-    const float* p = m.ptr<float>(y);
-    for (int x = 0; x < m.cols; ++x)
-      if (std::isfinite(p[x])) v.push_back(p[x]);
-  }
-  if (v.empty()) return 0.0;
-  const auto k = static_cast<std::size_t>(fraction * static_cast<double>(v.size() - 1));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
+  return io::readImage(canonicalLayout(o.layout), files);
 }
 
 nlohmann::json stats(const cv::Mat& m) {
@@ -110,24 +81,31 @@ nlohmann::json stats(const cv::Mat& m) {
           {"min", lo}, {"max", hi}, {"mean", sum / static_cast<double>(n)}};
 }
 
-nlohmann::json reportHead(const FeatureOptions& o, const std::string& what, const MultispectralImage& img) {
-  return {{"command", "features " + what},
-          {"version", kVersion},
-          {"inputs", {{"files", o.inputs}, {"layout", o.layout}}},
-          {"size", {{"width", img.cols()}, {"height", img.rows()}}}};
+// The report of a features run: what was read and, per map, its statistics and range.
+RunReport featureReport(const FeatureOptions& o, const std::string& what, const MultispectralImage& img) {
+  RunReport report("features " + what, o.out);
+  report.parameters() = {{"inputs", {{"files", o.inputs}, {"layout", o.layout}}}};
+  report.extra()["size"] = {{"width", img.cols()}, {"height", img.rows()}};
+  report.setPlanned(1);
+  return report;
 }
 
-// Writes every file (each atomically) and the report last, so a report means a complete run.
-void writeOutputs(const fs::path& out, const std::vector<std::pair<std::string, cv::Mat>>& files,
-                  nlohmann::json report) {
-  nlohmann::json list = nlohmann::json::array();
+// Writes every file all-or-nothing and the report last, so a report means a complete run.
+void writeOutputs(const FeatureOptions& o, const std::vector<std::pair<std::string, cv::Mat>>& files,
+                  RunReport& report) {
+  throwIfInterrupted();
+  const fs::path out(o.out);
+  std::vector<std::pair<fs::path, cv::Mat>> images;
+  std::vector<std::pair<std::string, fs::path>> outputs;
   for (const auto& [name, mat] : files) {
-    io::writeImageAtomic(out / name, mat);
-    list.push_back((out / name).string());
+    images.emplace_back(out / name, mat);
+    outputs.emplace_back(fs::path(name).stem().string() + (fs::path(name).extension() == ".tiff" ? "_tiff" : ""),
+                         out / name);
   }
-  report["files"] = list;
-  io::writeJsonAtomic(out / "report.json", report);
-  for (const auto& f : list) std::printf("%s\n", f.get<std::string>().c_str());
+  writeAllOrNothing(images);
+  report.addItem(inputId(o.inputs.front()), {{"files", o.inputs}}, outputs);
+  report.write();
+  for (const auto& [name, mat] : files) std::printf("%s\n", (out / name).string().c_str());
   std::fflush(stdout);
 }
 
@@ -165,7 +143,11 @@ void runColor(const FeatureOptions& o) {
   } catch (const Error& e) {
     throw Error("--kappa", e.problem());
   }
+  prepareOutputFolder(o.out, o.rerun, "features color");
   const MultispectralImage img = readInput(o);
+  if (!img.has(Band::Red) || !img.has(Band::Green) || !img.has(Band::Blue))
+    throw Error(o.inputs.front(), "features color needs red, green and blue; layout '" + o.layout +
+                                      "' gives no green or blue (use an RGB image: --layout rgb, rgb+nir or rgbn)");
   const auto start = std::chrono::steady_clock::now();
   const features::OpponentImage opp = features::opponentSpreading(img);
   const double oppMs = msSince(start);
@@ -183,7 +165,9 @@ void runColor(const FeatureOptions& o) {
       {"opponent_o3.png", colourMap(opp.o3, 0.0, std::sqrt(3.0))},
       {"opponent.tiff", tiff},
       {"hsv_quantised.png", quantisedHsvView(bins, hp)}};
-  nlohmann::json report = reportHead(o, "color", img);
+  RunReport run = featureReport(o, "color", img);
+  run.parameters()["kappa"] = hp.kappa;
+  nlohmann::json& report = run.extra();
   report["opponent"] = {{"equation", "6.2"},
                         {"o1", stats(opp.o1)},
                         {"o2", stats(opp.o2)},
@@ -191,8 +175,9 @@ void runColor(const FeatureOptions& o) {
                         {"png_ranges", {{"o1", {-r1, r1}}, {"o2", {-r2, r2}}, {"o3", {0.0, std::sqrt(3.0)}}}}};
   report["hsv"] = {{"hue_bins", hp.hueBins}, {"sat_bins", hp.satBins}, {"val_bins", hp.valBins},
                    {"kappa", hp.kappa}, {"histogram", hist}};
-  report["milliseconds"] = {{"opponent", oppMs}, {"hsv", hsvMs}};
-  writeOutputs(o.out, files, report);
+  run.addStage("opponent", oppMs);
+  run.addStage("hsv", hsvMs);
+  writeOutputs(o, files, run);
 }
 
 // Orientation θ as a hue (0..180° -> full hue circle), brightness from the texture intensity.
@@ -232,6 +217,10 @@ void runTexture(const FeatureOptions& o) {
     gray = features::textureGray(img, *b);
   }
   if (o.levels < -1 || o.levels > 4) throw Error("--levels", "must be -1 (auto) or 0..4");
+  if (o.regions != "superpixels" && o.regions != "blocks")
+    throw Error("--regions", "unknown regions '" + o.regions + "' (known: superpixels, blocks)");
+  if (o.method != "ch6" && o.method != "ch5") throw Error("--method", "unknown method '" + o.method + "' (known: ch6, ch5)");
+  prepareOutputFolder(o.out, o.rerun, "features texture");
   // Regions R_s of eq. 6.15: FH superpixels of the full-size image (the text's choice), or blocks.
   // The texture itself is analysed `levels` pyramid levels down (texture.hpp: the bank and T0 are
   // set for 640x480-class frames); regions keep their ids, so T_R is per full-size region.
@@ -246,7 +235,11 @@ void runTexture(const FeatureOptions& o) {
   const int levels = o.levels >= 0 ? o.levels : features::textureLevels(img.size());
   for (int l = 0; l < levels; ++l) cv::pyrDown(gray, gray);
   const Segmentation regions = features::reduceRegions(fullRegions, levels);
-  nlohmann::json report = reportHead(o, "texture", img);
+  RunReport run = featureReport(o, "texture", img);
+  run.parameters().update({{"band", o.band}, {"method", o.method}, {"t0", o.t0}, {"omega0", o.omega0},
+                           {"regions", o.regions}, {"cell", o.cell}, {"levels", o.levels},
+                           {"literal_kernel", o.literalKernel}});
+  nlohmann::json& report = run.extra();
   report["gabor"] = {{"kernel_size", bank.kernelSize}, {"lambda", bank.lambda},
                      {"psi_degrees", bank.psiDegrees}, {"omega0", bank.omega0},
                      {"scales", bank.scales}, {"orientations", bank.orientations},
@@ -264,8 +257,8 @@ void runTexture(const FeatureOptions& o) {
     p.bank = bank;
     p.t0 = o.t0;
     const auto t = features::UnstructuredTextureEstimator(p).compute(gray, regions);
-    report["milliseconds"] = msSince(start);
-    const double iHi = percentile(t.gabor.intensity, 0.99);
+    run.addStage("texture", msSince(start));
+    const double iHi = finitePercentile(t.gabor.intensity, 0.99);
     // T_R painted on the full-size regions, so confidence.png lines up with the input image.
     cv::Mat confidenceFull(fullRegions.labels.size(), CV_32FC1);
     for (int y = 0; y < confidenceFull.rows; ++y) {
@@ -297,8 +290,8 @@ void runTexture(const FeatureOptions& o) {
     features::UnstructuredPercentageParams p;
     p.bank = bank;
     const auto t = features::UnstructuredPercentageEstimator(p).compute(gray, regions);
-    report["milliseconds"] = msSince(start);
-    const double iHi = percentile(t.gabor.intensity, 0.99);
+    run.addStage("percentage", msSince(start));
+    const double iHi = finitePercentile(t.gabor.intensity, 0.99);
     files = {{"intensity.png", colourMap(t.gabor.intensity, 0.0, iHi)},
              {"orientation.png", orientationView(t.gabor.dominant, t.gabor.intensity, bank.orientations, iHi)},
              {"unstructured.png", t.unstructured},
@@ -314,14 +307,14 @@ void runTexture(const FeatureOptions& o) {
   } else {
     throw Error("--method", "unknown method '" + o.method + "' (known: ch6, ch5)");
   }
-  writeOutputs(o.out, files, report);
+  writeOutputs(o, files, run);
 }
 
 void addCommonOptions(CLI::App& cmd, FeatureOptions& o) {
-  cmd.add_option("--input", o.inputs, "The image's file(s), in the layout's slot order")->required();
-  cmd.add_option("--layout", o.layout, "Band layout (cwfid, rgbn, rgb+nir, rgb, red+nir, nir)")
-      ->capture_default_str();
-  cmd.add_option("--out", o.out, "Output folder")->required();
+  cmd.add_option("-i,--input", o.inputs, "The image's file(s), in the layout's slot order")->required();
+  cmd.add_option("--layout", o.layout, "Band layout: " + knownLayouts())->capture_default_str();
+  cmd.add_option("-o,--out", o.out, "Output folder (new or empty; see --overwrite)")->required();
+  addRerunOptions(cmd, o.rerun, false);
 }
 
 }  // namespace
@@ -329,6 +322,10 @@ void addCommonOptions(CLI::App& cmd, FeatureOptions& o) {
 void registerFeaturesCommand(CLI::App& app, Context& /*ctx*/) {
   CLI::App* cmd = app.add_subcommand("features", "Write colour or texture feature maps of one image");
   cmd->require_subcommand(1);
+  cmd->footer(
+      "Examples:\n"
+      "  sylva features texture --input ../shared/data/cwfid/images/002_image.png --layout cwfid --band nir --out tex\n"
+      "Run 'sylva features color --help' or 'sylva features texture --help' for their options.");
   auto opts = std::make_shared<FeatureOptions>();
 
   CLI::App* color = cmd->add_subcommand(
@@ -340,7 +337,8 @@ void registerFeaturesCommand(CLI::App& app, Context& /*ctx*/) {
       "Writes OUT/opponent_o1.png, opponent_o2.png, opponent_o3.png (viridis), opponent.tiff\n"
       "(float32 O1,O2,O3), hsv_quantised.png (bin-centre colours) and report.json (histogram).\n"
       "Needs red, green and blue.\n\n"
-      "Example:\n  sylva features color --input photo.png --layout rgb --out feat");
+      "Example (after `sylva demo --out demo-out`):\n"
+      "  sylva features color --input demo-out/sun/scenes/good_001_rgb.png --layout rgb --out feat");
   color->callback([opts] { runColor(*opts); });
 
   CLI::App* texture = cmd->add_subcommand(
@@ -367,10 +365,10 @@ void registerFeaturesCommand(CLI::App& app, Context& /*ctx*/) {
       "Writes OUT/intensity.png, orientation.png, turbulence.png, confidence.png (ch6) or\n"
       "unstructured.png, utexf.png (ch5), float TIFFs of the maps and report.json. Maps are at the\n"
       "analysis scale (full size for 640-px frames, half size for 1296-px CWFID frames).\n\n"
-      "Examples:\n"
+      "Examples (the second after `sylva demo --out demo-out`):\n"
       "  sylva features texture --input ../shared/data/cwfid/images/002_image.png --layout cwfid "
       "--band nir --out tex\n"
-      "  sylva features texture --input photo.png --method ch5 --out tex5");
+      "  sylva features texture --input demo-out/sun/scenes/good_001_rgb.png --method ch5 --out tex5");
   texture->callback([opts] { runTexture(*opts); });
 }
 

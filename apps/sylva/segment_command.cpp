@@ -8,26 +8,30 @@
 // per image for rgb+nir) and segmented on the layout's bands (or --bands). Per image, named by the
 // first file's stem: OUT/<stem>_labels.png (a deterministic pseudo-random colour per region, black
 // for invalid pixels) and OUT/<stem>_boundaries.png (region borders in red over the first input
-// file); OUT/report.json lists every image with its segment count, the parameters and timings.
-// A bad image prints one "sylva: error: <file>: ..." line and is skipped; the exit code is 1 when
-// nothing could be segmented, 2 when some images were skipped.
+// file); OUT/report.json (run_report.hpp) lists every image with its segment count, the parameters
+// and timings. A bad image prints one "sylva: error: <file>: ..." line and is skipped; the exit
+// code is 1 when nothing could be segmented, 2 when some images were skipped.
 #include <opencv2/imgproc.hpp>
 
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "cli_util.hpp"
 #include "command.hpp"
+#include "interrupt.hpp"
+#include "output_folder.hpp"
+#include "product_writer.hpp"
+#include "run_report.hpp"
 #include "segment_support.hpp"
 #include "sylva/core/error.hpp"
-#include "sylva/io/atomic_write.hpp"
 #include "sylva/segmentation/graph_segmentation.hpp"
-#include "sylva/version.hpp"
 
 namespace sylva::cli {
 
@@ -41,6 +45,7 @@ struct SegmentOptions {
   std::string bands;
   segmentation::ImageParams params;
   std::string out;
+  RerunOptions rerun;
 };
 
 // Deterministic, well-spread colours: a 32-bit integer hash of the region id.
@@ -99,10 +104,30 @@ void runSegment(const SegmentOptions& opt, Context& ctx) {
   validateSegmentParams(opt.params);
   const std::vector<SegmentInput> items = segmentInputs(opt.inputs, opt.layout, opt.bands);
   const fs::path out(opt.out);
-  nlohmann::json reportItems = nlohmann::json::array();
-  int failed = 0;
+  const std::map<std::string, nlohmann::json> finished =
+      prepareOutputFolder(out, opt.rerun, "segment").finishedItems(out);
+  const segmentation::ImageParams& p = opt.params;
+  RunReport report("segment", out);
+  report.parameters() = {{"method", "felzenszwalb-huttenlocher"},
+                         {"layout", opt.layout.empty() ? "none" : opt.layout},
+                         {"bands", opt.bands},
+                         {"segmentation",
+                          {{"sigma", p.sigma},
+                           {"k", p.k},
+                           {"minSize", p.minSize},
+                           {"connectivity", p.connectivity},
+                           {"pyramidLevels", p.pyramidLevels}}}};
+  report.setPlanned(items.size());
   segmentation::Workspace ws;
   for (const SegmentInput& item : items) {
+    if (interruptRequested()) {
+      report.markInterrupted();
+      break;
+    }
+    if (const auto done = finished.find(item.id); done != finished.end()) {
+      report.addResumedItem(done->second);
+      continue;
+    }
     try {
       const auto t0 = std::chrono::steady_clock::now();
       const LoadedImage img = loadSegmentInput(item);
@@ -111,56 +136,45 @@ void runSegment(const SegmentOptions& opt, Context& ctx) {
       const auto t2 = std::chrono::steady_clock::now();
       const fs::path labelsPath = out / (item.id + "_labels.png");
       const fs::path boundariesPath = out / (item.id + "_boundaries.png");
-      io::writeImageAtomic(labelsPath, colourLabels(seg.labels, seg.count));
-      io::writeImageAtomic(boundariesPath, boundaryOverlay(img.display, seg.labels));
+      writeAllOrNothing({{labelsPath, colourLabels(seg.labels, seg.count)},
+                         {boundariesPath, boundaryOverlay(img.display, seg.labels)}});
       const auto t3 = std::chrono::steady_clock::now();
       auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
       nlohmann::json files = nlohmann::json::array();
       for (const fs::path& f : item.files) files.push_back(f.string());
-      reportItems.push_back({{"id", item.id},
-                             {"inputs", files},
-                             {"channels", img.channelNames},
-                             {"width", seg.labels.cols},
-                             {"height", seg.labels.rows},
-                             {"segments", seg.count},
-                             {"invalidPixels", cv::countNonZero(seg.labels < 0)},
-                             {"labels", labelsPath.filename().string()},
-                             {"boundaries", boundariesPath.filename().string()},
-                             {"timing_ms", {{"read", ms(t0, t1)}, {"segment", ms(t1, t2)}, {"write", ms(t2, t3)}}}});
+      report.addStage("read", ms(t0, t1));
+      report.addStage("segment", ms(t1, t2));
+      report.addStage("write", ms(t2, t3));
+      report.addItem(item.id,
+                     {{"inputs", files},
+                      {"channels", img.channelNames},
+                      {"width", seg.labels.cols},
+                      {"height", seg.labels.rows},
+                      {"segments", seg.count},
+                      {"invalid_pixels", cv::countNonZero(seg.labels < 0)},
+                      {"timings", timingsJson(ms(t0, t3), {{"read", ms(t0, t1)}, {"segment", ms(t1, t2)}, {"write", ms(t2, t3)}})}},
+                     {{"labels", labelsPath}, {"boundaries", boundariesPath}});
       if (!ctx.quiet)
         std::fprintf(stderr, "%s: %d segments in %.1f ms\n", item.id.c_str(), seg.count, ms(t1, t2));
-    } catch (const Error& e) {
-      // The library names the file when it is about one; otherwise the item's first file.
-      const std::string subject = e.subject().empty() || e.subject().rfind("segmentation.", 0) == 0
-                                      ? item.files.front().string() + ": " + e.what()
-                                      : std::string(e.what());
-      std::fprintf(stderr, "sylva: error: %s\n", subject.c_str());
-      ++failed;
-    } catch (const cv::Exception& e) {
-      std::fprintf(stderr, "sylva: error: %s: opencv: %s\n", item.files.front().string().c_str(),
-                   e.err.c_str());
-      ++failed;
+    } catch (const std::exception& e) {
+      // A parameter error is about the item's first file (the library does not name it).
+      const Error* err = dynamic_cast<const Error*>(&e);
+      const std::string message =
+          err && err->subject().rfind("segmentation.", 0) == 0
+              ? reportItemError(ctx, item.files, Error(err->what()))
+              : reportItemError(ctx, item.files, e);
+      report.addFailedItem(item.id, message);
     }
   }
-  if (failed == static_cast<int>(items.size())) {
-    ctx.exitCode = 1;
+  if (report.written() == 0 && !report.interrupted()) {
+    ctx.exitCode = kExitFailure;
     return;  // nothing segmented: no report either
   }
-  const segmentation::ImageParams& p = opt.params;
-  io::writeJsonAtomic(out / "report.json",
-                      {{"command", "segment"},
-                       {"version", kVersion},
-                       {"method", "felzenszwalb-huttenlocher"},
-                       {"layout", opt.layout.empty() ? "none" : opt.layout},
-                       {"parameters",
-                        {{"sigma", p.sigma},
-                         {"k", p.k},
-                         {"minSize", p.minSize},
-                         {"connectivity", p.connectivity},
-                         {"pyramidLevels", p.pyramidLevels}}},
-                       {"images", reportItems},
-                       {"skipped", failed}});
-  if (failed > 0) ctx.exitCode = 2;
+  report.write();
+  finishBatch(ctx, report);
+  if (report.interrupted())
+    throw Interrupted(std::to_string(report.written() + report.failed()) + " of " + std::to_string(items.size()) +
+                      " image(s) done; " + (out / "report.json").string() + " lists them (rerun with --resume)");
 }
 
 }  // namespace
@@ -169,20 +183,22 @@ void registerSegmentCommand(CLI::App& app, Context& ctx) {
   auto opt = std::make_shared<SegmentOptions>();
   CLI::App* cmd = app.add_subcommand(
       "segment", "Felzenszwalb-Huttenlocher superpixels: label image, boundary overlay, report.json");
-  cmd->add_option("--input", opt->inputs, "Image file(s); with --layout, the layout's files per image")
+  cmd->add_option("-i,--input", opt->inputs, "Image file(s); with --layout, the layout's files per image")
       ->required();
   cmd->add_option("--layout", opt->layout,
                   "Band layout of the inputs (" + knownLayoutList() +
                       "); default: each file alone, all its channels");
   cmd->add_option("--bands", opt->bands, "Bands to segment on, e.g. red,nir (with --layout; default all)");
   addSegmentParamOptions(*cmd, opt->params);
-  cmd->add_option("--out", opt->out, "Output folder")->required();
+  cmd->add_option("-o,--out", opt->out, "Output folder (new or empty; see --overwrite, --resume)")->required();
+  addRerunOptions(*cmd, opt->rerun, true);
   cmd->footer(
-      "Writes OUT/<stem>_labels.png, OUT/<stem>_boundaries.png and OUT/report.json.\n\n"
-      "Examples:\n"
-      "  sylva segment --input photo.png --out seg\n"
+      "Writes OUT/<id>_labels.png, OUT/<id>_boundaries.png and OUT/report.json (<id>: the file name\n"
+      "without extension and _image/_rgb/_nir suffix).\n\n"
+      "Examples (the first after `sylva demo --out demo-out`):\n"
+      "  sylva segment --input demo-out/sun/scenes/good_001_rgb.png --out seg\n"
       "  sylva segment --input ../shared/data/cwfid/images/002_image.png --layout cwfid "
-      "--bands red,nir --k 300 --out seg");
+      "--bands red,nir --k 300 --out seg-cwfid");
   cmd->callback([opt, &ctx]() { runSegment(*opt, ctx); });
 }
 

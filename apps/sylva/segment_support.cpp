@@ -1,5 +1,7 @@
 #include "segment_support.hpp"
 
+#include "cli_util.hpp"
+
 #include <set>
 #include <sstream>
 
@@ -67,13 +69,8 @@ std::vector<SegmentInput> segmentInputs(const std::vector<std::string>& inputs,
     if (bandList.size() > 4) throw Error("--bands", "at most 4 bands");
   }
   std::size_t per = 1;
-  if (!layout.empty()) {
-    try {
-      per = io::findLayout(layout).slots.size();
-    } catch (const Error& e) {
-      throw Error("--layout", e.problem());
-    }
-  }
+  const std::string layoutName = layout.empty() ? layout : canonicalLayout(layout);
+  if (!layoutName.empty()) per = io::findLayout(layoutName).slots.size();
   if (inputs.empty() || inputs.size() % per != 0)
     throw Error("--input", "layout '" + layout + "' needs " + std::to_string(per) +
                                " file(s) per image, got " + std::to_string(inputs.size()));
@@ -82,10 +79,10 @@ std::vector<SegmentInput> segmentInputs(const std::vector<std::string>& inputs,
   for (std::size_t i = 0; i < inputs.size(); i += per) {
     SegmentInput item;
     for (std::size_t j = 0; j < per; ++j) item.files.emplace_back(inputs[i + j]);
-    item.id = item.files.front().stem().string();
+    item.id = inputId(item.files.front());
     if (!ids.insert(item.id).second)
       throw Error("--input", "two images named '" + item.id + "' would overwrite each other's output");
-    item.layout = layout;
+    item.layout = layoutName;
     item.bands = bandList;
     items.push_back(std::move(item));
   }

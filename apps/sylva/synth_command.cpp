@@ -6,6 +6,9 @@
 
 #include "cli_util.hpp"
 #include "command.hpp"
+#include "interrupt.hpp"
+#include "output_folder.hpp"
+#include "run_report.hpp"
 #include "synth_run.hpp"
 #include "sylva/io/dataset.hpp"
 #include "sylva/synth/scene_writer.hpp"
@@ -21,9 +24,9 @@ std::vector<io::DatasetItem> generateDataset(const SynthRequest& req, Context& c
     rethrowNamingOption(e);
   }
   std::vector<io::DatasetItem> items;
-  Progress progress(req.lightings.size() * static_cast<std::size_t>(req.count), ctx.quiet, "scenes");
+  Progress progress(req.lightings.size() * static_cast<std::size_t>(req.count), ctx, "scenes");
   for (synth::Lighting lighting : req.lightings) {
-    for (int k = 1; k <= req.count; ++k) {
+    for (int k = 1; k <= req.count && !interruptRequested(); ++k) {
       synth::SceneParams p = req.base;
       p.lighting = lighting;
       p.seed = req.base.seed + static_cast<std::uint64_t>(k - 1);
@@ -50,6 +53,7 @@ struct SynthOptions {
   std::string size = "640x480";
   int bitDepth = 8;
   std::string spectra;
+  RerunOptions rerun;
 };
 
 std::vector<synth::Lighting> parseLightings(const std::string& text) {
@@ -65,7 +69,7 @@ std::vector<synth::Lighting> parseLightings(const std::string& text) {
 
 void runSynth(const SynthOptions& o, Context& ctx) {
   if (o.out.empty())
-    throw Error("--out", "is required (or use 'sylva synth scene' for the 3D simulator, see sylva synth --help)");
+    throw Error("--out", "is required (or `sylva synth scene` for the 3D simulator)");
   SynthRequest req;
   req.outDir = o.out;
   req.count = o.count;
@@ -80,7 +84,25 @@ void runSynth(const SynthOptions& o, Context& ctx) {
     if (!fs::is_directory(o.spectra)) throw Error(o.spectra, "spectra folder not found");
     req.spectraDir = o.spectra;
   }
+  prepareOutputFolder(req.outDir, o.rerun, "synth");
+  RunReport report("synth", req.outDir);
+  report.parameters() = {{"count", o.count},       {"lighting", o.lighting}, {"active_nir", o.activeNir},
+                         {"seed", o.seed},         {"size", o.size},         {"bit_depth", o.bitDepth},
+                         {"spectra", o.spectra.empty() ? "baked" : o.spectra}};
+  report.setPlanned(req.lightings.size() * static_cast<std::size_t>(req.count));
   const auto items = generateDataset(req, ctx);
+  for (const io::DatasetItem& item : items) {
+    std::vector<std::pair<std::string, fs::path>> outputs;
+    for (std::size_t i = 0; i < item.files.size(); ++i) outputs.emplace_back("band_file_" + std::to_string(i), item.files[i]);
+    if (!item.truth.empty()) outputs.emplace_back("truth", item.truth);
+    report.addItem(item.id, {{"group", item.group}, {"layout", item.layout}}, outputs);
+  }
+  report.addFilesUnder(req.outDir);
+  if (interruptRequested()) report.markInterrupted();
+  report.write();
+  if (report.interrupted())
+    throw Interrupted(std::to_string(items.size()) + " scene(s) written before the interrupt; manifest.csv lists "
+                      "them and report.json is marked interrupted");
   std::printf("sylva synth: %zu scene(s) in %s; use it as --dataset synthetic:%s\n", items.size(),
               o.out.c_str(), o.out.c_str());
   std::fflush(stdout);
@@ -93,7 +115,8 @@ void registerSynthCommand(CLI::App& app, Context& ctx) {
       "synth", "Generate synthetic multispectral scenes (R, G, B, NIR) with ground truth; 'synth scene': 3D simulator");
   auto opts = std::make_shared<SynthOptions>();
   // Required unless the `scene` subcommand is used (checked in runSynth).
-  cmd->add_option("--out", opts->out, "Output folder (becomes the dataset synthetic:DIR)");
+  cmd->add_option("-o,--out", opts->out, "Output folder, new or empty (becomes the dataset synthetic:DIR)");
+  addRerunOptions(*cmd, opts->rerun, false);
   cmd->add_option("--count", opts->count, "Scenes per lighting group")->capture_default_str();
   cmd->add_option("--lighting", opts->lighting,
                   "Lighting group of Table 6.1: good, under-exposure, over-exposure, shining, shadow, or all")
@@ -114,10 +137,11 @@ void registerSynthCommand(CLI::App& app, Context& ctx) {
       "The same seed gives bit-identical scenes.\n"
       "'sylva synth scene --help': the 3D simulator (camera, lidar, wind motion).\n\n"
       "Examples:\n"
-      "  sylva synth --out scenes --lighting all --count 4 --active-nir\n"
+      "  sylva synth --out scenes --lighting all --count 2 --size 320x240 --active-nir\n"
       "  sylva synth --out scenes16 --bit-depth 16 --size 320x240 --seed 7\n"
-      "  sylva synth --out measured --spectra ../shared/data/spectra --lighting shadow\n"
-      "  sylva detect vegetation --dataset synthetic:scenes --index mndvi --threshold otsu --out OUT");
+      "  sylva synth --out measured --spectra ../shared/data/spectra --lighting shadow --size 320x240\n"
+      "  sylva detect vegetation --dataset synthetic:scenes --index mndvi --threshold otsu --out OUT-scenes\n"
+      "  sylva synth scene --preset corn-field --sensors camera --frames 2 --size 320x240 --out corn");
   registerSynthSceneCommand(*cmd, ctx);
   cmd->require_subcommand(0, 1);
   CLI::App* scene = cmd->get_subcommand("scene");

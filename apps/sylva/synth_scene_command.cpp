@@ -20,7 +20,12 @@
 
 #include "cli_util.hpp"
 #include "command.hpp"
+#include "interrupt.hpp"
+#include "output_folder.hpp"
+#include "render.hpp"
+#include "run_report.hpp"
 #include "sylva/io/atomic_write.hpp"
+#include "sylva/io/band_layout.hpp"
 #include "sylva/sim/frames.hpp"
 #include "sylva/sim/multicam.hpp"
 #include "sylva/sim/stereo.hpp"
@@ -49,7 +54,16 @@ struct SceneOptions {
   double fps = 30.0;
   int threads = 0;
   std::string spectra;
+  RerunOptions rerun;
 };
+
+// The camera files are linear radiometry (what the methods consume); a person looks at an
+// sRGB-encoded copy, <stem>_display.png, written next to <stem>_rgb.png.
+void writeDisplayCopy(const fs::path& out, const std::string& stem) {
+  const fs::path rgb = out / (stem + "_rgb.png");
+  if (!fs::is_regular_file(rgb)) return;
+  io::writeImageAtomic(out / (stem + "_display.png"), srgbDisplay(io::readImageFile(rgb)));
+}
 
 const std::set<std::string>& knownSensors() {
   static const std::set<std::string> k = {"camera", "lidar", "multicam", "stereo"};
@@ -146,11 +160,17 @@ void runScene(const SceneOptions& o, Context& ctx) {
   std::vector<std::string> external;
   const sim::SimulationParams params = buildParams(o, external);
   const fs::path out = o.out;
-  if (fs::exists(out) && !fs::is_directory(out)) throw Error(o.out, "exists and is not a folder");
   if (o.threads > 0) cv::setNumThreads(o.threads);
   const bool created = !fs::exists(out);
-  fs::create_directories(out);
-  Progress progress(static_cast<std::size_t>(params.frames), ctx.quiet, "frames");
+  prepareOutputFolder(out, o.rerun, "synth scene");
+  RunReport report("synth scene", out);
+  report.parameters() = {{"preset", o.yaml.empty() ? o.preset : std::string()}, {"yaml", o.yaml},
+                         {"seed", params.seed},  {"sensors", o.sensors},  {"frames", params.frames},
+                         {"size", o.size},       {"lidar", o.lidar},      {"lighting", o.lighting},
+                         {"active_nir", o.activeNir}, {"bit_depth", o.bitDepth}, {"fps", o.fps},
+                         {"spectra", o.spectra.empty() ? "baked" : o.spectra}};
+  report.setPlanned(static_cast<std::size_t>(params.frames));
+  Progress progress(static_cast<std::size_t>(params.frames), ctx, "frames");
   const bool multicam = std::find(external.begin(), external.end(), "multicam") != external.end();
   const bool stereo = std::find(external.begin(), external.end(), "stereo") != external.end();
   // MultiCam and stereo sit at the rig camera's pose (same optical centre; stereo: left view) and
@@ -191,10 +211,21 @@ void runScene(const SceneOptions& o, Context& ctx) {
       }
       char id[16];
       std::snprintf(id, sizeof id, "%04d", f.frame);
+      writeDisplayCopy(out, std::string("camera_") + id);
+      writeDisplayCopy(out, std::string("multicam_") + id);
+      report.addItem(std::string("frame_") + id, {{"frame", f.frame}, {"time_s", f.timeS}});
       progress.step(std::string("frame ") + id);
+      throwIfInterrupted();  // between frames: the frame just written is complete
     });
     if (multicam) sim::writeMultiCamCalib(out, mcModel, mcParams.pmd);
     if (stereo) sim::writeStereoCalib(out, stModel);
+  } catch (const Interrupted&) {
+    report.markInterrupted();
+    report.addFilesUnder(out);
+    report.write();
+    throw Interrupted(std::to_string(report.written()) + " of " + std::to_string(params.frames) +
+                      " frame(s) written; no manifest.csv: " + (out / "report.json").string() +
+                      " is marked interrupted (rerun with --overwrite)");
   } catch (...) {
     if (created) {
       std::error_code ec;
@@ -202,6 +233,9 @@ void runScene(const SceneOptions& o, Context& ctx) {
     }
     throw;
   }
+  report.addStage("render", result.renderSeconds * 1000.0);
+  report.addFilesUnder(out);
+  report.write();
   const std::string scene = params.sceneFile ? params.sceneFile->string() : params.preset;
   std::printf("sylva synth scene: %d frame(s) of %s (seed %llu, sensors %s) in %s, %.1f s", result.frames,
               scene.c_str(), static_cast<unsigned long long>(params.seed), o.sensors.c_str(), o.out.c_str(),
@@ -220,7 +254,8 @@ void registerSynthSceneCommand(CLI::App& synth, Context& ctx) {
   cmd->fallthrough(false);
   auto o = std::make_shared<SceneOptions>();
   cmd->add_flag("-q,--quiet", ctx.quiet, "No progress output on stderr");
-  cmd->add_option("--out", o->out, "Output folder (becomes the dataset synthetic:DIR)")->required();
+  cmd->add_option("-o,--out", o->out, "Output folder, new or empty (becomes the dataset synthetic:DIR)")->required();
+  addRerunOptions(*cmd, o->rerun, false);
   auto* preset = cmd->add_option("--preset", o->preset, "Scene preset: forest-trail, corn-field, campus, off-road-tall-grass")
                      ->capture_default_str();
   cmd->add_option("--yaml", o->yaml, "Scene description file (YAML, docs/simulator.md) instead of a preset")
@@ -246,7 +281,8 @@ void registerSynthSceneCommand(CLI::App& synth, Context& ctx) {
       ->capture_default_str();
   cmd->add_option("--spectra", o->spectra, "Folder of measured spectra; default: the baked table");
   cmd->footer(
-      "Writes <sensor>_<frame>_<what>.<ext> files (camera_0000_rgb.png, camera_0000_nir.png,\n"
+      "Writes <sensor>_<frame>_<what>.<ext> files (camera_0000_rgb.png, camera_0000_nir.png (linear),\n"
+      "camera_0000_display.png (sRGB, for people),\n"
       "camera_0000_labels.png, camera_0000_truth.png, camera_0000_depth.tiff, lidar_0000.bin,\n"
       "lidar_0000.label, ...), calib.txt, transforms.yaml, camera_info.yaml, poses.txt, ontology.csv\n"
       "and, with the camera, manifest.csv (the dataset synthetic:DIR). multicam: multicam_NNNN_rgb.png,\n"
@@ -256,10 +292,11 @@ void registerSynthSceneCommand(CLI::App& synth, Context& ctx) {
       "_displacement.tiff and motion.yaml.\n"
       "See docs/formats.md. The same options give identical files for any --threads.\n\n"
       "Examples:\n"
-      "  sylva synth scene --preset forest-trail --seed 7 --sensors camera,lidar,multicam,stereo --frames 20 --out DIR\n"
-      "  sylva synth scene --preset off-road-tall-grass --sensors camera --frames 30 --wind 10 --out blow\n"
-      "  sylva synth scene --yaml my_scene.yaml --sensors lidar --lidar os1-64 --out scans\n"
-      "  sylva detect vegetation --dataset synthetic:DIR --index ndvi --threshold otsu --out OUT");
+      "  sylva synth scene --preset forest-trail --seed 7 --sensors camera,lidar,multicam,stereo --frames 2 \\\n"
+      "      --size 320x240 --out DIR\n"
+      "  sylva synth scene --preset off-road-tall-grass --sensors camera --frames 3 --wind 1 --size 160x120 --out blow\n"
+      "  sylva synth scene --preset campus --sensors lidar --lidar os1-64 --out scans\n"
+      "  sylva detect vegetation --dataset synthetic:DIR --index ndvi --threshold otsu --out OUT-DIR");
   CLI::App* parent = &synth;
   cmd->callback([o, parent, &ctx] {
     // `sylva synth --count 3 scene ...`: options of synth v1 before `scene` would be ignored.

@@ -12,8 +12,10 @@ CLI::App* trainGroup(CLI::App& app) {
   train->require_subcommand(1);
   train->footer(
       "Examples:\n"
-      "  sylva train spreading --dataset cwfid:../shared/data/cwfid --split even --out spreading.json\n"
-      "  sylva train structure --dataset oakland:../shared/data/oakland --grouping structure --out m3.json");
+      "  sylva train spreading --dataset synthetic:train --tau-up 0.4,0.5 --tau-low 0.2 --out synthetic-params\n"
+      "  sylva train structure --dataset oakland:../shared/data/oakland --grouping structure --tune-decision none \\\n"
+      "      --out m3\n"
+      "Run 'sylva train <method> --help' for the options of one method.");
   return train;
 }
 

@@ -13,10 +13,12 @@
 // {...}, "candidates": [[tauUp, tauLow, etaUp|null, etaLow|null, useMndvi, meanIou, tpRate, tnRate],
 // ...]}, "lighting": {"by_group": {group: {"good": n, "harsh": n}}}}}. The file loads back with
 // --params (and loadSpreadingParams()).
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -26,6 +28,9 @@
 
 #include "cli_util.hpp"
 #include "command.hpp"
+#include "interrupt.hpp"
+#include "output_folder.hpp"
+#include "run_report.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/io/atomic_write.hpp"
 #include "sylva/io/dataset.hpp"
@@ -47,6 +52,7 @@ struct TrainSpreadingOptions {
   std::string tauUp, tauLow, etaUp, etaLow;  // comma-separated grids; empty = the defaults
   bool noMndvi = false;
   std::string out;
+  RerunOptions rerun;
 };
 
 // "0.3,0.35" -> {0.3, 0.35}; empty text keeps `fallback`.
@@ -71,7 +77,11 @@ std::vector<double> gridList(const std::string& text, const std::string& option,
 
 void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
   vegetation::SpreadingParams p;
-  if (!o.params.empty()) p = vegetation::loadSpreadingParams(o.params, p);
+  if (!o.params.empty()) p = vegetation::loadSpreadingParams(resolveParamsFile(o.params), p);
+  // --out DIR (DIR/params.json + DIR/report.json); --out FILE.json is the deprecated form.
+  const bool fileOut = deprecatedFileOut(o.out, "train spreading", "params.json");
+  if (!fileOut) prepareOutputFolder(o.out, o.rerun, "train spreading");
+  const auto start = std::chrono::steady_clock::now();
   vegetation::applyOverrides(p, o.sets);
   if (o.split != "all" && o.split != "even" && o.split != "odd")
     throw Error("--split", "must be all, even or odd, got '" + o.split + "'");
@@ -80,7 +90,7 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
   for (std::size_t i = 0; i < ds.items.size(); ++i) {
     if ((o.split == "even" && i % 2) || (o.split == "odd" && !(i % 2))) continue;
     io::DatasetItem item = ds.items[i];
-    if (!o.layout.empty()) item.layout = o.layout;
+    if (!o.layout.empty()) item.layout = canonicalLayout(o.layout);
     items.push_back(std::move(item));
   }
   if (!ctx.quiet)
@@ -105,7 +115,15 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
   nlohmann::json ids = nlohmann::json::array();
   for (const io::DatasetItem& it : items) ids.push_back(it.id);
   nlohmann::json training = {{"dataset", ds.spec}, {"split", o.split}, {"items", ids}, {"learn", o.learn}};
+  const int stages = (learnWeights ? 1 : 0) + (learnThresholds ? 1 : 0);
+  int stage = 0;
+  const auto announce = [&](const std::string& what) {
+    if (!ctx.quiet) std::fprintf(stderr, "train spreading [%d/%d] %s ...\n", ++stage, stages, what.c_str());
+  };
+  std::vector<std::pair<std::string, std::optional<double>>> stageMs;
+  auto t = std::chrono::steady_clock::now();
   if (learnWeights) {
+    announce("learning w1, w2 (eq. 6.17) from the parent-rule triples of " + std::to_string(items.size()) + " item(s)");
     vegetation::WeightLearningOptions wl;
     wl.step = o.step;
     const vegetation::WeightLearningResult r = vegetation::learnSpreadingWeights(items, p, wl);
@@ -123,6 +141,10 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
     if (!ctx.quiet)
       std::fprintf(stderr, "train spreading: w1 %.3f w2 %.3f (balanced constraint score %.4f over %zu + %zu triples)\n",
                    r.w1, r.w2, r.score, r.positives, r.negatives);
+    stageMs.emplace_back("weights", millisecondsSince(t));
+    t = std::chrono::steady_clock::now();
+  } else {
+    stageMs.emplace_back("weights", std::nullopt);
   }
   if (learnThresholds) {
     vegetation::ThresholdLearningOptions tl;
@@ -133,6 +155,8 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
     tl.tryMndvi = !o.noMndvi;
     tl.criterion = o.criterion == "iou" ? vegetation::ThresholdCriterion::MeanIou
                                         : vegetation::ThresholdCriterion::BalancedRate;
+    announce("threshold grid search (the whole detector per candidate and item, " + std::to_string(items.size()) +
+             " item(s))");
     const vegetation::ThresholdLearningResult r = vegetation::learnSpreadingThresholds(items, p, tl);
     const vegetation::ThresholdCandidate& b = r.best;
     vegetation::applyThresholds(p, b, r.rgbOnly);
@@ -174,9 +198,23 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
                      n.first, n.second);
     }
   }
+  stageMs.emplace_back("thresholds", learnThresholds ? std::optional<double>(millisecondsSince(t)) : std::nullopt);
+  throwIfInterrupted("nothing was written");
   const nlohmann::json out = {{"spreading", vegetation::toJson(p)}, {"training", training}};
-  io::writeJsonAtomic(o.out, out);
-  if (!ctx.quiet) std::fprintf(stderr, "train spreading: -> %s\n", o.out.c_str());
+  const std::filesystem::path paramsPath = fileOut ? std::filesystem::path(o.out) : std::filesystem::path(o.out) / "params.json";
+  io::writeJsonAtomic(paramsPath, out);
+  if (!fileOut) {
+    RunReport report("train spreading", o.out);
+    report.parameters() = {{"dataset", ds.spec}, {"split", o.split},         {"learn", o.learn},
+                           {"criterion", o.criterion}, {"base_params", o.params}, {"set", o.sets},
+                           {"layout", o.layout}};
+    report.setPlanned(1);
+    report.addItem("params", {{"training_items", ids}}, {{"params", paramsPath}});
+    for (const auto& [name, ms] : stageMs) report.addStage(name, ms);
+    report.extra()["training_ms"] = millisecondsSince(start);
+    report.write();
+  }
+  if (!ctx.quiet) std::fprintf(stderr, "train spreading: -> %s\n", paramsPath.string().c_str());
 }
 
 }  // namespace
@@ -189,7 +227,8 @@ void registerTrainSpreadingCommand(CLI::App& app, Context& ctx) {
       "thresholds tau/eta (grid search, mean IoU on the training items)");
   cmd->add_option("--dataset", o->dataset, "Dataset with truth: cwfid:DIR, csv:FILE or synthetic:DIR")->required();
   cmd->add_option("--layout", o->layout, "Override every item's band layout (" + knownLayouts() + ")");
-  cmd->add_option("--params", o->params, "Start from this spreading parameter file (JSON)");
+  cmd->add_option("--params", o->params,
+                  "Start from this spreading parameter file (JSON) or built-in set: " + builtinParamsNames());
   cmd->add_option("--set", o->sets, "Override a parameter, e.g. --set spreading.useMndvi=false (repeatable)");
   cmd->add_option("--split", o->split, "Items used: all, or every other item (even = 1st, 3rd, ...; odd)")
       ->capture_default_str();
@@ -205,13 +244,19 @@ void registerTrainSpreadingCommand(CLI::App& app, Context& ctx) {
   cmd->add_option("--eta-up", o->etaUp, "Grid of eta_up (default 0.92,0.94,0.95,0.961)");
   cmd->add_option("--eta-low", o->etaLow, "Grid of eta_low (default 0.85,0.9,0.92,0.956)");
   cmd->add_flag("--no-mndvi", o->noMndvi, "Only NDVI candidates (useMndvi = false)");
-  cmd->add_option("--out", o->out, "Parameter file to write (JSON)")->required();
+  cmd->add_option("-o,--out", o->out,
+                  "Output folder (new or empty): OUT/params.json (the parameter file) and OUT/report.json; "
+                  "a FILE.json is the deprecated form")
+      ->required();
+  addRerunOptions(*cmd, o->rerun, false);
   cmd->footer(
-      "Examples (the shipped parameter files, see docs/methods.md):\n"
+      "Examples (how the shipped parameter files were made, docs/methods.md; the second pair is small):\n"
       "  sylva train spreading --dataset cwfid:../shared/data/cwfid --split even --learn weights \\\n"
-      "      --set spreading.etaUp=0.92 --set spreading.etaLow=0.90 --set spreading.tauLow=0.25 --out cwfid.json\n"
-      "  sylva synth --out train --lighting all --count 20 --size 320x240 --seed 1001\n"
-      "  sylva train spreading --dataset synthetic:train --out synthetic.json");
+      "      --set spreading.etaUp=0.92 --set spreading.etaLow=0.90 --set spreading.tauLow=0.25 --out cwfid-params\n"
+      "  sylva synth --out train --lighting all --count 1 --size 160x120 --seed 1001\n"
+      "  sylva train spreading --dataset synthetic:train --tau-up 0.4,0.5 --tau-low 0.2 --out synthetic-params\n"
+      "  sylva detect vegetation --dataset synthetic:train --method spreading --params synthetic-params/params.json \\\n"
+      "      --out OUT-trained");
   cmd->callback([o, &ctx] { runTrainSpreading(*o, ctx); });
 }
 

@@ -4,9 +4,14 @@
 #include <cstdio>
 #include <memory>
 
+#include <nlohmann/json.hpp>
+
 #include "cli_util.hpp"
 #include "cloud_support.hpp"
 #include "command.hpp"
+#include "interrupt.hpp"
+#include "output_folder.hpp"
+#include "run_report.hpp"
 #include "sylva/core/error.hpp"
 
 namespace sylva::cli {
@@ -27,6 +32,7 @@ struct TrainStructureOptions {
   int maxDepth = 0;  // 0 = ForestParams default
   std::string tuneDecision = "auto";
   double precisionKeep = 0.8;
+  RerunOptions rerun;
 };
 
 // Keeps the labels of the split's azimuth sectors (cloud_support.hpp) and sets every other cell
@@ -64,11 +70,18 @@ void runTrain(const TrainStructureOptions& o, Context& ctx) {
   const io::CloudSplit split = o.sectors ? resolveSectorSplit(o.split, o.sectors, true) : resolveSplit(o.split, ds, true);
   const std::vector<io::CloudItem> items = splitItems(ds, o.sectors ? io::CloudSplit::All : split);
   if (items.empty()) throw Error(o.dataset, "the split holds no items");
+  // --out DIR (DIR/model.json + its classifier files + DIR/report.json); --out FILE.json is the
+  // deprecated form. The folder is checked before the clouds are read.
+  const bool fileOut = deprecatedFileOut(o.out, "train structure", "model.json");
+  if (!fileOut) prepareOutputFolder(o.out, o.rerun, "train structure");
+  const std::filesystem::path modelPath = fileOut ? std::filesystem::path(o.out) : std::filesystem::path(o.out) / "model.json";
   const auto t0 = std::chrono::steady_clock::now();
+  if (!ctx.quiet) std::fprintf(stderr, "train structure [1/2] reading %zu cloud(s)\n", items.size());
   std::vector<PointCloud> clouds;
-  Progress progress(items.size(), ctx.quiet, "clouds");
+  Progress progress(items.size(), ctx, "clouds");
   for (const auto& it : items) {
     PointCloud c = io::loadCloudItem(it);
+    if (c.size() == 0) throw Error(it.cloud.string(), "empty point cloud (0 points)");
     if (!c.hasLabels()) throw Error(it.cloud.string(), "training item has no labels");
     if (ds.layout == io::CloudLayout::Ouster64) {
       io::RangeImage ri = io::ousterRangeImage(c);
@@ -77,7 +90,11 @@ void runTrain(const TrainStructureOptions& o, Context& ctx) {
     }
     clouds.push_back(std::move(c));
     progress.step("read " + it.id);
+    throwIfInterrupted();
   }
+  const double readMs = millisecondsSince(t0);
+  const auto t1 = std::chrono::steady_clock::now();
+  if (!ctx.quiet) std::fprintf(stderr, "train structure [2/2] features and %s training\n", o.method.c_str());
   const terrain::ProgressFn report = [&ctx](const std::string& line) {
     if (!ctx.quiet) {
       std::fprintf(stderr, "  %s\n", line.c_str());
@@ -103,22 +120,40 @@ void runTrain(const TrainStructureOptions& o, Context& ctx) {
     p.tunePrecisionKeep = o.precisionKeep;
     terrain::StructureClassifier sc(p);
     sc.train(clouds, grouping, report);
-    sc.save(o.out);
+    throwIfInterrupted();
+    sc.save(modelPath);
   } else if (o.method == "lalonde") {
     terrain::LalondeParams p;
     p.seed = o.seed;
     if (o.samplesPerClass) p.maxSamplesPerClass = o.samplesPerClass;
     terrain::LalondeClassifier lc(p);
     lc.train(clouds, grouping, report);
-    lc.save(o.out);
+    throwIfInterrupted();
+    lc.save(modelPath);
   } else {
     throw Error("--method", "expected structure or lalonde, got '" + o.method + "'");
+  }
+  if (!fileOut) {
+    RunReport run("train structure", o.out);
+    run.parameters() = {{"dataset", o.dataset},          {"grouping", grouping.name},  {"method", o.method},
+                        {"classifier", o.classifier},    {"split", io::toString(split)}, {"sectors", o.sectors},
+                        {"samples_per_class", o.samplesPerClass}, {"seed", o.seed}, {"neighbourhood", o.neighbourhood},
+                        {"trees", o.trees},              {"max_depth", o.maxDepth},    {"tune_decision", o.tuneDecision},
+                        {"tune_precision_keep", o.precisionKeep}};
+    run.setPlanned(1);
+    nlohmann::json ids = nlohmann::json::array();
+    for (const auto& it : items) ids.push_back(it.id);
+    run.addItem("model", {{"training_clouds", ids}}, {{"model", modelPath}});
+    run.addFilesUnder(o.out);
+    run.addStage("read", readMs);
+    run.addStage("train", millisecondsSince(t1));
+    run.write();
   }
   std::printf("sylva train structure: %s model (%s, grouping %s) trained on %zu cloud(s) [%s] in %.1f s, written to %s\n",
               o.method.c_str(), o.method == "structure" ? o.classifier.c_str() : "gmm", grouping.name.c_str(),
               items.size(), (std::string(io::toString(split)) + (o.sectors ? " sectors of " + std::to_string(o.sectors) : "")).c_str(),
               millisecondsSince(t0) / 1000.0,
-              o.out.c_str());
+              modelPath.string().c_str());
   std::fflush(stdout);
 }
 
@@ -158,17 +193,21 @@ void registerTrainStructureCommand(CLI::App& app, Context& ctx) {
   cmd->add_option("--tune-precision-keep", o->precisionKeep,
                   "decision tuning: no class's CV precision may fall below this x its untuned precision")
       ->capture_default_str();
-  cmd->add_option("--out", o->out, "Model file to write (plus MODEL.classifier[.json] for --method structure)")
+  cmd->add_option("-o,--out", o->out,
+                  "Output folder (new or empty): OUT/model.json (plus model.json.classifier[.json] for --method "
+                  "structure) and OUT/report.json; a FILE.json is the deprecated form")
       ->required();
+  addRerunOptions(*cmd, o->rerun, false);
   cmd->footer(
       "Split: items sorted by id; even positions train, odd positions test (Oakland: 5 / 5 files). With\n"
       "--sectors N (organised scans) the split is over azimuth sectors instead: auto = train = even sectors.\n\n"
       "Examples:\n"
-      "  sylva train structure --dataset oakland:../shared/data/oakland --grouping structure --out m3.json\n"
+      "  sylva train structure --dataset oakland:../shared/data/oakland --grouping structure --tune-decision none \\\n"
+      "      --out m3\n"
       "  sylva train structure --dataset oakland:../shared/data/oakland --grouping munoz --method lalonde "
-      "--out lalonde5.json\n"
+      "--out lalonde5\n"
       "  sylva train structure --dataset rellis:../shared/data/rellis3d-example --grouping structure "
-      "--neighbourhood grid --sectors 8 --out rellis_grid.json");
+      "--neighbourhood grid --sectors 8 --trees 32 --max-depth 12 --out rellis_grid");
   cmd->callback([o, &ctx] { runTrain(*o, ctx); });
 }
 

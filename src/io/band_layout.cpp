@@ -1,5 +1,7 @@
 #include "sylva/io/band_layout.hpp"
 
+#include <cstdio>
+
 #include <array>
 #include <cctype>
 #include <cerrno>
@@ -92,28 +94,33 @@ std::deque<BandLayout> builtInLayouts() {
                "CWFID false-colour composite: channels 0 and 2 = red (identical), channel 1 = NIR",
                {"image"},
                {3},
-               {{Band::Red, {0, 2}}, {Band::Nir, {0, 1}}}});
+               {{Band::Red, {0, 2}}, {Band::Nir, {0, 1}}},
+               {{0, 0, 2}}});
   l.push_back({"rgbn",
                "one 4-channel file (8/16-bit PNG or TIFF): red, green, blue, NIR in the 4th channel",
                {"rgbn"},
                {4},
-               {{Band::Red, {0, 2}}, {Band::Green, {0, 1}}, {Band::Blue, {0, 0}}, {Band::Nir, {0, 3}}}});
+               {{Band::Red, {0, 2}}, {Band::Green, {0, 1}}, {Band::Blue, {0, 0}}, {Band::Nir, {0, 3}}},
+               {}});
   l.push_back({"rgb+nir",
                "an RGB file plus a single-band NIR file",
                {"rgb", "nir"},
                {3, 1},
-               {{Band::Red, {0, 2}}, {Band::Green, {0, 1}}, {Band::Blue, {0, 0}}, {Band::Nir, {1, 0}}}});
+               {{Band::Red, {0, 2}}, {Band::Green, {0, 1}}, {Band::Blue, {0, 0}}, {Band::Nir, {1, 0}}},
+               {}});
   l.push_back({"rgb",
                "one RGB file, no NIR (RGB-only indices)",
                {"rgb"},
                {3},
-               {{Band::Red, {0, 2}}, {Band::Green, {0, 1}}, {Band::Blue, {0, 0}}}});
+               {{Band::Red, {0, 2}}, {Band::Green, {0, 1}}, {Band::Blue, {0, 0}}},
+               {}});
   l.push_back({"red+nir",
                "a single-band red file plus a single-band NIR file",
                {"red", "nir"},
                {1, 1},
-               {{Band::Red, {0, 0}}, {Band::Nir, {1, 0}}}});
-  l.push_back({"nir", "one single-band NIR file", {"nir"}, {1}, {{Band::Nir, {0, 0}}}});
+               {{Band::Red, {0, 0}}, {Band::Nir, {1, 0}}},
+               {}});
+  l.push_back({"nir", "one single-band NIR file", {"nir"}, {1}, {{Band::Nir, {0, 0}}}, {}});
   for (const BandLayout& layout : l) validateLayout(layout);
   return l;
 }
@@ -282,6 +289,36 @@ cv::Mat readImageFile(const fs::path& path) {
   return image;
 }
 
+namespace {
+
+// The duplicate-channel check of readImage (band_layout.hpp): mean |a - b| <= 1 % of full scale
+// and <= 1 % of the pixels off by more than 5 % (JPEG noise passes, a colour photo does not).
+void checkDuplicates(const BandLayout& layout, const std::vector<cv::Mat>& decoded,
+                     const std::vector<fs::path>& files, double sourceMax) {
+  for (const DuplicateChannels& d : layout.duplicates) {
+    const cv::Mat& m = decoded[static_cast<size_t>(d.slot)];
+    if (m.channels() <= std::max(d.first, d.second)) continue;
+    cv::Mat a, b, diff;
+    cv::extractChannel(m, a, d.first);
+    cv::extractChannel(m, b, d.second);
+    a.convertTo(a, CV_32F, 1.0 / sourceMax);
+    b.convertTo(b, CV_32F, 1.0 / sourceMax);
+    cv::absdiff(a, b, diff);
+    const double mean = cv::mean(diff)[0];
+    const double far = static_cast<double>(cv::countNonZero(diff > 0.05)) / static_cast<double>(diff.total());
+    if (mean <= 0.01 && far <= 0.01) continue;
+    char stats[96];
+    std::snprintf(stats, sizeof stats, "mean |difference| %.1f %% of full scale, %.0f %% of pixels off by > 5 %%",
+                  100.0 * mean, 100.0 * far);
+    throw Error(files[static_cast<size_t>(d.slot)].string(),
+                "channels " + std::to_string(d.first) + " and " + std::to_string(d.second) + " differ (" + stats +
+                    "): not the " + layout.name + " layout, which stores one band in both; a colour file fits "
+                    "--layout rgb (or rgb+nir with its NIR file)");
+  }
+}
+
+}  // namespace
+
 MultispectralImage readImage(const BandLayout& layout, const std::vector<fs::path>& files) {
   if (files.size() != layout.slots.size()) {
     std::string slotList;
@@ -319,6 +356,7 @@ MultispectralImage readImage(const BandLayout& layout, const std::vector<fs::pat
     }
     decoded[i] = m;
   }
+  checkDuplicates(layout, decoded, files, sourceMax);
 
   MultispectralImage image(decoded[0].size(), sourceMax);
   for (const auto& [band, src] : layout.sources) {

@@ -24,14 +24,16 @@ TEST_F(CliErrors, TruncatedPngInABatchSkipsOnlyThatItem) {
   const CliResult r = run({"detect", "vegetation", "--input", bad[0], bad[1], good[0], good[1], "--layout",
                            "rgb+nir", "--out", path("out")});
   expectOneItemError(r, bad[1]);
-  EXPECT_TRUE(filesStartingWith(path("out"), "bad_rgb").empty());
+  EXPECT_TRUE(filesStartingWith(path("out"), "bad").empty());
   // The good item after the bad one is complete.
   for (const char* suffix : {"_mask.png", "_score.tiff", "_overlay.png"})
-    EXPECT_TRUE(fs::exists(path("out/good_rgb") + suffix)) << suffix;
+    EXPECT_TRUE(fs::exists(path("out/good") + suffix)) << suffix;
   const nlohmann::json rep = readJson(path("out/report.json"));
-  EXPECT_EQ(rep["items"].size(), 1u);
-  ASSERT_EQ(rep["errors"].size(), 1u);
-  EXPECT_EQ(rep["errors"][0]["id"], "bad_rgb");
+  ASSERT_EQ(rep["items"].size(), 2u);
+  EXPECT_EQ(rep["items"][0]["id"], "bad");
+  EXPECT_TRUE(rep["items"][0]["error"].is_string());
+  EXPECT_TRUE(rep["items"][1]["error"].is_null());
+  EXPECT_EQ(rep["summary"]["failed"], 1);
 }
 
 TEST_F(CliErrors, MissingNirFile) {
@@ -40,7 +42,7 @@ TEST_F(CliErrors, MissingNirFile) {
   const CliResult r = run({"detect", "vegetation", "--input", files[0], missing, "--layout", "rgb+nir",
                            "--out", path("out")});
   expectOneItemError(r, missing);
-  EXPECT_TRUE(filesStartingWith(path("out"), "a_rgb").empty());
+  EXPECT_TRUE(filesStartingWith(path("out"), "a_").empty());
 }
 
 TEST_F(CliErrors, MismatchedBandSizes) {
@@ -49,11 +51,11 @@ TEST_F(CliErrors, MismatchedBandSizes) {
   const CliResult r = run({"detect", "vegetation", "--input", files[0], files[1], "--layout", "rgb+nir",
                            "--out", path("out")});
   expectOneItemError(r, files[1]);
-  EXPECT_TRUE(filesStartingWith(path("out"), "a_rgb").empty());
+  EXPECT_TRUE(filesStartingWith(path("out"), "a_").empty());
 
   const CliResult idx = run({"index", "--input", files[0], files[1], "--layout", "rgb+nir", "--out", path("idx")});
   expectOneItemError(idx, files[1]);
-  EXPECT_TRUE(filesStartingWith(path("idx"), "a_rgb").empty());
+  EXPECT_TRUE(filesStartingWith(path("idx"), "a_").empty());
 }
 
 TEST_F(CliErrors, UnknownLayoutListsTheKnownOnes) {
@@ -92,7 +94,7 @@ TEST_F(CliErrors, IndexNeedingAbsentBandNamesTheFile) {
   const CliResult r = run({"index", "--input", files[0], "--layout", "rgb", "--index", "ndvi", "--out", path("idx")});
   expectOneItemError(r, files[0]);
   EXPECT_NE(r.errorLines()[0].find("nir"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(path("idx/a_rgb_ndvi.tiff")));
+  EXPECT_FALSE(fs::exists(path("idx/a_ndvi.tiff")));
 }
 
 TEST_F(CliErrors, EvalWithMissingPredictionSkipsThatItem) {

@@ -36,25 +36,25 @@ TEST_F(CliMethods, DetectWithASpecAndDebugImages) {
                            "index:ndvi@otsu", "--debug-images", "--out", path("out"), "--quiet"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("index:ndvi@otsu"), std::string::npos) << r.out;
-  const cv::Mat mask = cv::imread(path("out/a_rgb_mask.png"), cv::IMREAD_UNCHANGED);
+  const cv::Mat mask = cv::imread(path("out/a_mask.png"), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(mask.type(), CV_8UC1);
   EXPECT_EQ(cv::countNonZero(mask), 8 * 12);
   // --debug-images adds the viewable score map.
-  const cv::Mat view = cv::imread(path("out/a_rgb_score.png"), cv::IMREAD_UNCHANGED);
+  const cv::Mat view = cv::imread(path("out/a_score.png"), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(view.type(), CV_8UC3);
   EXPECT_NE(view.at<cv::Vec3b>(3, 1), view.at<cv::Vec3b>(3, 14));
   const nlohmann::json rep = readJson(path("out/report.json"));
   EXPECT_EQ(rep["method"], "index:ndvi@otsu");
   EXPECT_EQ(rep["parameters"]["mode"], "otsu");
-  EXPECT_EQ(rep["items"][0]["outputs"]["score_view"], path("out/a_rgb_score.png"));
+  EXPECT_EQ(rep["items"][0]["outputs"]["score_view"], "a_score.png");
 
   // Without --debug-images there is no score view.
   ASSERT_EQ(run({"detect", "vegetation", "--input", a[0], a[1], "--layout", "rgb+nir", "--method", "index:ndvi",
                  "--out", path("plain"), "--quiet"})
                 .code,
             0);
-  EXPECT_FALSE(fs::exists(path("plain/a_rgb_score.png")));
-  EXPECT_TRUE(fs::exists(path("plain/a_rgb_score.tiff")));
+  EXPECT_FALSE(fs::exists(path("plain/a_score.png")));
+  EXPECT_TRUE(fs::exists(path("plain/a_score.tiff")));
   EXPECT_EQ(readJson(path("plain/report.json"))["method"], "index:ndvi@0.3");
 }
 

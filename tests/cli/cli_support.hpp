@@ -6,8 +6,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fcntl.h>
+#include <signal.h>
+
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <random>
+#include <thread>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -131,6 +137,60 @@ class CliTest : public ::testing::Test {
                                    << "a,rgb+nir,a_rgb.png;a_nir.png,a_truth.png,veg=255,good\n"
                                    << "b,rgb+nir,b_rgb.png;b_nir.png,b_truth.png,veg=255,shadow\n";
     return "csv:" + path("set.csv");
+  }
+
+  // A tiny Oakland-format cloud in dir()/oak/<name>: ground grid (1202 surface), two poles (1103
+  // linear), a foliage blob (1300 scatter); 9190 points.
+  void writeOakland(const std::string& name, unsigned seed) const {
+    std::filesystem::create_directories(dir_ / "oak");
+    std::mt19937 rng(seed);
+    std::normal_distribution<float> noise(0.0f, 0.004f);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    std::ofstream o(dir_ / "oak" / name);
+    o << "#File format: x y z label_id confidence\n#  1202 -- ground\n#  1103 -- utility_pole\n#  1300 -- foliage\n";
+    for (int i = 0; i < 80; ++i)
+      for (int j = 0; j < 80; ++j) o << -2 + 0.05 * i + noise(rng) << ' ' << -2 + 0.05 * j << ' ' << noise(rng) << " 1202 2\n";
+    for (float px : {1.0f, -1.0f})
+      for (int k = 5; k < 150; ++k) o << px + noise(rng) << ' ' << 1.0 + noise(rng) << ' ' << 0.02 * k << " 1103 2\n";
+    for (int k = 0; k < 2500; ++k) o << -1.5 + u(rng) << ' ' << -1.5 + u(rng) << ' ' << 1.5 + u(rng) << " 1300 2\n";
+  }
+
+  // Starts `sylva <args...>` in the background (stdout discarded, stderr to dir()/.bg_stderr);
+  // returns its pid.
+  pid_t spawn(const std::vector<std::string>& args) const {
+    const std::string errPath = (dir_ / ".bg_stderr").string();
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      const int err = ::open(errPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      const int nul = ::open("/dev/null", O_WRONLY);
+      ::dup2(nul, 1);
+      ::dup2(err, 2);
+      std::vector<std::string> all = {cliPath().string()};
+      all.insert(all.end(), args.begin(), args.end());
+      std::vector<char*> argv;
+      for (std::string& a : all) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+    return pid;
+  }
+  // Waits for the process; its exit code and stderr.
+  CliResult wait(pid_t pid) const {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    CliResult r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    r.err = readText(dir_ / ".bg_stderr");
+    return r;
+  }
+  // Waits (up to a generous deadline; not a timing assertion) until `file` exists.
+  static bool waitForFile(const std::filesystem::path& file) {
+    for (int i = 0; i < 6000; ++i) {
+      if (std::filesystem::exists(file)) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return false;
   }
 
  private:

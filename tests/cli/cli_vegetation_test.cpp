@@ -24,22 +24,22 @@ TEST_F(CliVegetation, IndexWritesFloatTiffWithNaNAndViewablePng) {
   const CliResult r = run({"index", "--input", files[0], "--input", files[1], "--layout", "rgb+nir",
                            "--index", "ndvi,mndvi", "--out", path("idx")});
   ASSERT_EQ(r.code, 0) << r.err;
-  const cv::Mat tiff = cv::imread(path("idx/scene_rgb_ndvi.tiff"), cv::IMREAD_UNCHANGED);
+  const cv::Mat tiff = cv::imread(path("idx/scene_ndvi.tiff"), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(tiff.type(), CV_32FC1);
   EXPECT_TRUE(std::isnan(tiff.at<float>(0, 0)));
   EXPECT_NEAR(tiff.at<float>(5, 2), kVegNdvi, 1e-6);
   EXPECT_NEAR(tiff.at<float>(5, 12), kSoilNdvi, 1e-6);
   // MNDVI on 8-bit digital numbers, eq. 3.11 with eps = 1.
-  const cv::Mat m = cv::imread(path("idx/scene_rgb_mndvi.tiff"), cv::IMREAD_UNCHANGED);
+  const cv::Mat m = cv::imread(path("idx/scene_mndvi.tiff"), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(m.type(), CV_32FC1);
   const double l = std::log(41.0);
   EXPECT_NEAR(m.at<float>(5, 2), (200.0 - l) / (200.0 + l), 1e-5);
 
-  const cv::Mat png = cv::imread(path("idx/scene_rgb_ndvi.png"), cv::IMREAD_UNCHANGED);
+  const cv::Mat png = cv::imread(path("idx/scene_ndvi.png"), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(png.type(), CV_8UC3);
   EXPECT_EQ(png.at<cv::Vec3b>(0, 0), cv::Vec3b(0, 0, 0));
   EXPECT_NE(png.at<cv::Vec3b>(5, 2), png.at<cv::Vec3b>(5, 12));  // vegetation and soil differ
-  EXPECT_TRUE(fs::exists(path("idx/scene_rgb_mndvi.png")));
+  EXPECT_TRUE(fs::exists(path("idx/scene_mndvi.png")));
 
   const nlohmann::json rep = readJson(path("idx/report.json"));
   ASSERT_EQ(rep["maps"].size(), 2u);

@@ -1,28 +1,11 @@
 // sylva train structure / classify cloud / eval cloud on a tiny synthetic Oakland-format dataset
 // (two files: the first trains, the second is the held-out test file).
-#include <random>
-
 #include "cli_support.hpp"
 
 namespace sylva::test {
 namespace {
 
-class CloudCli : public CliTest {
- protected:
-  // Ground grid (1202 surface), two poles (1103 linear), a foliage blob (1300 scatter).
-  void writeOakland(const std::string& name, unsigned seed) const {
-    std::mt19937 rng(seed);
-    std::normal_distribution<float> noise(0.0f, 0.004f);
-    std::uniform_real_distribution<float> u(0.0f, 1.0f);
-    std::ofstream o(dir() / "oak" / name);
-    o << "#File format: x y z label_id confidence\n#  1202 -- ground\n#  1103 -- utility_pole\n#  1300 -- foliage\n";
-    for (int i = 0; i < 80; ++i)
-      for (int j = 0; j < 80; ++j) o << -2 + 0.05 * i + noise(rng) << ' ' << -2 + 0.05 * j << ' ' << noise(rng) << " 1202 2\n";
-    for (float px : {1.0f, -1.0f})
-      for (int k = 5; k < 150; ++k) o << px + noise(rng) << ' ' << 1.0 + noise(rng) << ' ' << 0.02 * k << " 1103 2\n";
-    for (int k = 0; k < 2500; ++k) o << -1.5 + u(rng) << ' ' << -1.5 + u(rng) << ' ' << 1.5 + u(rng) << " 1300 2\n";
-  }
-};
+using CloudCli = CliTest;
 
 TEST_F(CloudCli, TrainClassifyEvalRoundTrip) {
   std::filesystem::create_directories(dir() / "oak");

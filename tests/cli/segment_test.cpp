@@ -86,10 +86,10 @@ TEST_F(SegmentCli, WritesLabelsBoundariesAndReport) {
   EXPECT_EQ(bounds.at<cv::Vec3b>(10, 19), cv::Vec3b(0, 0, 255));
   EXPECT_EQ(bounds.at<cv::Vec3b>(10, 5), cv::Vec3b(10, 200, 30));
   const nlohmann::json report = nlohmann::json::parse(slurp(out / "report.json"));
-  ASSERT_EQ(report["images"].size(), 1u);
-  EXPECT_EQ(report["images"][0]["segments"], 3);
-  EXPECT_EQ(report["parameters"]["k"], 10.0);
-  EXPECT_TRUE(report["images"][0]["timing_ms"].contains("segment"));
+  ASSERT_EQ(report["items"].size(), 1u);
+  EXPECT_EQ(report["items"][0]["segments"], 3);
+  EXPECT_EQ(report["parameters"]["segmentation"]["k"], 10.0);
+  EXPECT_EQ(report["items"][0]["timings"]["stages"][1]["name"], "segment");
 }
 
 TEST_F(SegmentCli, MissingInputIsOneErrorLineAndNoOutput) {
@@ -115,7 +115,7 @@ TEST_F(SegmentCli, BatchSkipsTheBadImageAndFinishesTheRest) {
   EXPECT_TRUE(fs::exists(out / "good_labels.png"));
   EXPECT_FALSE(fs::exists(out / "bad_labels.png"));
   const nlohmann::json report = nlohmann::json::parse(slurp(out / "report.json"));
-  EXPECT_EQ(report["skipped"], 1);
+  EXPECT_EQ(report["summary"]["failed"], 1);
 }
 
 TEST_F(SegmentCli, BadParameterNamesTheOption) {
@@ -149,8 +149,8 @@ TEST_F(SegmentCli, CwfidLayoutSegmentsRedAndNir) {
                     out.string() + "\"");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json report = nlohmann::json::parse(slurp(out / "report.json"));
-  EXPECT_EQ(report["images"][0]["channels"], nlohmann::json({"red", "nir"}));
-  EXPECT_GT(report["images"][0]["segments"].get<int>(), 10);
+  EXPECT_EQ(report["items"][0]["channels"], nlohmann::json({"red", "nir"}));
+  EXPECT_GT(report["items"][0]["segments"].get<int>(), 10);
   const cv::Mat labels = cv::imread((out / "002_image_labels.png").string());
   EXPECT_EQ(labels.size(), cv::Size(1296, 966));  // pyramid labels come back at full size
 }

@@ -31,7 +31,7 @@ TEST_F(SynthScene, WritesFramesAndADatasetTheReadersAccept) {
   ASSERT_EQ(e.code, 0) << e.err;
   const nlohmann::json ev = readJson(path("pred/eval.json"));
   EXPECT_EQ(ev["count"].get<int>(), 2) << ev.dump();
-  EXPECT_EQ(ev["failed"].get<int>(), 0) << ev.dump();
+  EXPECT_EQ(ev["summary"]["failed"].get<int>(), 0) << ev.dump();
 }
 
 TEST_F(SynthScene, WindWritesMotionTruth) {

@@ -33,12 +33,22 @@ struct BandSource {
   int channel = 0;  // channel in the decoded file (OpenCV order)
 };
 
+// Two channels of one slot's file that the layout says hold the same band (cwfid stores red in
+// channels 0 and 2). readImage checks them, so a file of another layout is an error, not a
+// silently wrong band.
+struct DuplicateChannels {
+  int slot = 0;
+  int first = 0;
+  int second = 0;
+};
+
 struct BandLayout {
   std::string name;
   std::string description;
   std::vector<std::string> slots;      // one name per input file, e.g. {"rgb", "nir"}
   std::vector<int> slotChannels;       // channels each slot's file must have (1, 3 or 4)
   std::map<Band, BandSource> sources;  // bands this layout provides
+  std::vector<DuplicateChannels> duplicates = {};  // must be equal within noise (see readImage)
 };
 
 // Throws sylva::Error("layout", "unknown layout 'x' (known: cwfid, rgbn, ...)").
@@ -56,6 +66,10 @@ void registerLayout(BandLayout layout);
 // - A one-band slot (slotChannels 1) also accepts a 3-channel file whose channels are identical
 //   on every pixel (a grey image saved as RGB); a colour file there is an error. Multi-band slots
 //   need exactly slotChannels channels. docs/formats.md has the full rules.
+// - Duplicate channels (cwfid: 0 and 2) must agree within noise: mean |difference| at most 1 % of
+//   full scale and at most 1 % of the pixels differing by more than 5 %; otherwise
+//   Error(file, "... not the cwfid layout ...; a colour file fits --layout rgb"), because reading a
+//   colour photo as cwfid would silently take green for NIR.
 MultispectralImage readImage(const BandLayout& layout,
                              const std::vector<std::filesystem::path>& files);
 inline MultispectralImage readImage(std::string_view layoutName,
