@@ -134,7 +134,7 @@ std::string checkArguments(CLI::App& root, const std::vector<std::string>& args)
         throw UsageError{"`" + name + "`: unknown option of " + quotedCommand(*cur) + didYouMean(closeMatches(name, known)),
                          commandPath(*cur)};
       }
-      if (name == "--help" || name == "-h") help = true;
+      if (name == "--help" || name == "-h" || name == "--version") help = true;
       if (eq != std::string::npos || opt->get_items_expected_max() == 0) continue;
       // The first value is taken whatever it looks like (as CLI11 does); a list option takes
       // further words up to the next option.

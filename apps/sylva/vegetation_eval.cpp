@@ -59,6 +59,7 @@ EvalOutcome evaluatePredictions(const io::Dataset& dataset, const fs::path& pred
   report.parameters() = {{"dataset", dataset.spec}, {"pred", predDir.string()},
                          {"protocol", eval::protocolName(protocol)}};
   if (protocol == eval::Protocol::Superpixel) report.parameters()["superpixel_params"] = eval::toJson(superpixels);
+  report.extra() = report.parameters();  // dataset, pred, protocol at the top as well (eval.json readers)
   report.setPlanned(dataset.items.size());
   Progress progress(dataset.items.size(), ctx);
   std::size_t missing = 0;
@@ -134,6 +135,8 @@ MethodsOutcome evaluateMethods(const MethodsRun& run, Context& ctx) {
   report.parameters() = {{"dataset", dataset.spec}, {"methods", run.specs},
                          {"protocol", eval::protocolName(run.protocol)}};
   if (bySuperpixel) report.parameters()["superpixel_params"] = eval::toJson(run.superpixels);
+  report.extra() = report.parameters();  // dataset, protocol at the top as well (eval.json readers)
+  report.extra().erase("methods");       // "methods" is the per-method results below
   report.setPlanned(dataset.items.size());
   report.addStage("superpixels", std::nullopt);
   report.addStage("detect", std::nullopt);

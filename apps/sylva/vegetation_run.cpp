@@ -121,11 +121,13 @@ DetectOutcome runDetection(const DetectRun& run, Context& ctx) {
     detector = owned.get();
   }
   RunReport report("detect vegetation", run.outDir);
-  report.parameters() = {{"inputs", run.inputs},
-                         {"method", detector->name()},
-                         {"detector", detector->parameters()},
-                         {"products", {{"mask", true}, {"score", run.products.score}, {"overlay", run.products.overlay}}},
-                         {"debug_images", run.debugImages}};
+  // The detector's own parameters, plus how the run was given.
+  report.parameters() = detector->parameters();
+  report.parameters().update({{"inputs", run.inputs},
+                              {"method", detector->name()},
+                              {"products", {{"mask", true}, {"score", run.products.score}, {"overlay", run.products.overlay}}},
+                              {"debug_images", run.debugImages}});
+  report.extra()["method"] = detector->name();  // the canonical spec, as tables show it
   report.setPlanned(run.items.size());
   for (const char* stage : {"read", "detect", "write", "score"}) report.addStage(stage, std::nullopt);
   Progress progress(run.items.size(), ctx);

@@ -103,7 +103,7 @@ TEST_F(BenchFeaturesCli, MissingInputIsOneErrorLineAndExitCode1) {
 TEST_F(BenchFeaturesCli, BadRadiiAndUnknownExtensionAreRejected) {
   const std::string ply = writePly();
   auto r = run({"bench", "features", "--input", ply, "--radii", "0.3,-1"});
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 64);
   ASSERT_EQ(r.errorLines().size(), 1u) << r.err;
   EXPECT_NE(r.errorLines()[0].find("--radii"), std::string::npos) << r.err;
 

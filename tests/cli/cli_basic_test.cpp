@@ -21,7 +21,7 @@ TEST_F(CliBasic, EveryCommandHasHelpWithExamples) {
     args.push_back("--help");
     const CliResult r = run(args);
     EXPECT_EQ(r.code, 0) << name << ": " << r.err;
-    EXPECT_NE(r.out.find("Examples:"), std::string::npos) << name << ":\n" << r.out;
+    EXPECT_NE(r.out.find("Example"), std::string::npos) << name << ":\n" << r.out;
     EXPECT_NE(r.out.find(args.size() == 1 ? "demo" : "--out"), std::string::npos) << name << ":\n" << r.out;
   }
   // Reading commands list the known layouts and indices in their help.

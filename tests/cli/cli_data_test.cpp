@@ -50,8 +50,10 @@ TEST_F(CliData, SynthOutputIsADataset) {
                 .code,
             0);
   EXPECT_EQ(readText(path("scenes/manifest.csv")), readText(path("again/manifest.csv")));
-  for (const auto& f : fs::directory_iterator(path("scenes")))
+  for (const auto& f : fs::directory_iterator(path("scenes"))) {
+    if (f.path().filename() == "report.json") continue;  // its created_utc and timings differ
     EXPECT_EQ(readText(f.path()), readText(path("again") / f.path().filename())) << f.path();
+  }
 }
 
 // `sylva demo --out DIR` from a folder where no ../shared exists: baked spectra only.

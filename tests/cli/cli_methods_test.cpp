@@ -20,12 +20,12 @@ class CliMethods : public CliTest {
   }
 };
 
-// The failure contract of a bad option: exit 1, exactly one error line containing `words`, and
-// nothing written at `output`.
+// The failure contract of a bad option or file: exactly one error line containing `words`, exit 64
+// (usage) when it names an option, 1 when it names a file, and nothing written at `output`.
 void expectUsageError(const CliResult& r, const std::vector<std::string>& words, const fs::path& output) {
-  EXPECT_EQ(r.code, 1);
   const auto lines = r.errorLines();
   ASSERT_EQ(lines.size(), 1u) << r.err;
+  EXPECT_EQ(r.code, lines[0].rfind("sylva: error: -", 0) == 0 ? 64 : 1) << lines[0];
   for (const std::string& w : words) EXPECT_NE(lines[0].find(w), std::string::npos) << lines[0];
   EXPECT_FALSE(fs::exists(output)) << output;
 }

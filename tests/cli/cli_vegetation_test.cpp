@@ -55,7 +55,7 @@ TEST_F(CliVegetation, DetectOnFilesWritesMaskScoreOverlayAndReport) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(r.errorLines().empty()) << r.err;
   EXPECT_NE(r.err.find("[2/2]"), std::string::npos) << r.err;  // progress line
-  for (const std::string id : {"a_rgb", "b_rgb"}) {
+  for (const std::string id : {"a", "b"}) {
     const cv::Mat mask = cv::imread(path("out/" + id + "_mask.png"), cv::IMREAD_UNCHANGED);
     ASSERT_EQ(mask.type(), CV_8UC1) << id;
     EXPECT_EQ(mask.at<std::uint8_t>(3, 1), 255);

@@ -55,7 +55,7 @@ TEST_F(CloudCli, DecisionTuningOptionsAreChecked) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("tuneDecision"), std::string::npos) << r.err;
   r = run({"train", "structure", "--dataset", ds, "--tune-decision", "maybe", "--out", path("m.json"), "-q"});
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 64);  // an option error
   EXPECT_NE(r.err.find("--tune-decision"), std::string::npos) << r.err;
   r = run({"train", "structure", "--dataset", ds, "--tune-precision-keep", "2", "--out", path("m.json"), "-q"});
   EXPECT_EQ(r.code, 1);
@@ -68,7 +68,7 @@ TEST_F(CloudCli, OrganisedOptionsRefuseUnorganisedDatasets) {
   const std::string ds = "oakland:" + path("oak");
   // Azimuth sectors need an organised dataset: one error line naming --sectors, no model file.
   CliResult r = run({"train", "structure", "--dataset", ds, "--sectors", "8", "--out", path("m.json"), "-q"});
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 64);  // an option error
   ASSERT_EQ(r.errorLines().size(), 1u) << r.err;
   EXPECT_NE(r.errorLines()[0].find("--sectors"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(path("m.json")));
@@ -81,7 +81,7 @@ TEST_F(CloudCli, OrganisedOptionsRefuseUnorganisedDatasets) {
   r = run({"train", "structure", "--dataset", ds, "--neighbourhood", "knn", "--out", path("k.json"), "-q"});
   EXPECT_EQ(r.code, 1);
   r = run({"eval", "cloud", "--dataset", ds, "--pred", path("oak"), "--sectors", "4", "-q"});
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 64);  // an option error
   // bench structure: a missing model is one clean error.
   r = run({"bench", "structure", "--input", path("oak/a_train.xyz_label_conf"), "--model", path("none.json")});
   EXPECT_EQ(r.code, 1);

@@ -209,7 +209,11 @@ TEST_F(CliContract, AColourImageIsNotReadAsCwfid) {
 }
 
 TEST_F(CliContract, LayoutAppliesToDatasetItems) {
-  const std::string ds = writeTwoItemDataset();
+  // The manifest says cwfid (which a colour file fails); --layout rgb overrides it for every item.
+  for (const std::string id : {"a", "b"}) writeRgbNir(id);
+  std::ofstream(path("set.csv")) << "id,layout,files\na,cwfid,a_rgb.png\nb,cwfid,b_rgb.png\n";
+  const std::string ds = "csv:" + path("set.csv");
+  ASSERT_EQ(run({"detect", "vegetation", "--dataset", ds, "--index", "exg", "--out", path("plain"), "-q"}).code, 1);
   const CliResult r = run({"detect", "vegetation", "--dataset", ds, "--layout", "rgb", "--index", "exg", "--threshold",
                            "otsu", "--out", path("out"), "-q"});
   ASSERT_EQ(r.code, 0) << r.err;
@@ -249,9 +253,10 @@ TEST_F(CliContract, ErrorsSayHowToFixThem) {
   r = run({"detect", "vegetation", "--input", files[0], files[1], "--layout", "rgb+nir", "--method", "spreading",
            "--params", path("p.json"), "--out", path("o")});
   EXPECT_NE(r.code, 0);
-  ASSERT_EQ(r.errorLines().size(), 1u) << r.err;
-  EXPECT_EQ(r.errorLines()[0].find("json.exception"), std::string::npos) << r.err;
-  for (unsigned char c : r.errorLines()[0]) EXPECT_TRUE(c >= 0x20 && c != 0x7f) << r.err;
+  const auto lines = r.errorLines();
+  ASSERT_EQ(lines.size(), 1u) << r.err;
+  EXPECT_EQ(lines[0].find("json.exception"), std::string::npos) << r.err;
+  for (unsigned char c : lines[0]) EXPECT_TRUE(c >= 0x20 && c != 0x7f) << r.err;
 }
 
 // --- 5. one id rule -----------------------------------------------------------------------------
@@ -330,10 +335,9 @@ TEST_F(CliContract, DemoAndTrainingSayWhichStageTheyAreIn) {
   EXPECT_NE(r.err.find("demo [1/6] render sun scenes"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("demo [3/6] detect + eval sun/mndvi: [1/5]"), std::string::npos) << r.err;
   r = run({"train", "spreading", "--dataset", "synthetic:" + path("demo/sun/scenes"), "--tau-up", "0.4", "--tau-low",
-           "0.2", "--eta-up", "0.95", "--eta-low", "0.9", "--out", path("params")});
+           "0.2", "--eta-up", "0.95", "--eta-low", "0.9", "--learn", "thresholds", "--out", path("params")});
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.err.find("train spreading [1/2]"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("train spreading [2/2]"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("train spreading [1/1] threshold grid search"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(path("params/params.json")));
 }
 

@@ -22,8 +22,9 @@ class SchemaCheck {
     for (const std::string& e : schema_.validate(j)) ADD_FAILURE() << e;
     EXPECT_EQ(j.value("command", ""), command);
     const auto& s = j["summary"];
-    if (!j.value("interrupted", false))
+    if (!j.value("interrupted", false)) {
       EXPECT_EQ(s["items"].get<std::size_t>(), s["written"].get<std::size_t>() + s["failed"].get<std::size_t>());
+    }
     EXPECT_EQ(j["items"].size(), s["written"].get<std::size_t>() + s["failed"].get<std::size_t>());
     for (const auto& o : j["outputs"]) EXPECT_TRUE(fs::exists(report.parent_path() / o.get<std::string>())) << o;
     for (const auto& item : j["items"])
@@ -101,7 +102,7 @@ TEST_F(ReportSchema, EveryCommandWritesTheSchema) {
   ok(run({"features", "texture", "--input", a[0], "--regions", "blocks", "--cell", "4", "--out", path("tex"), "-q"}));
   c.check(path("tex/report.json"), "features texture");
   ok(run({"train", "spreading", "--dataset", "synthetic:" + path("synth"), "--tau-up", "0.4", "--tau-low", "0.2",
-          "--eta-up", "0.95", "--eta-low", "0.9", "--out", path("trained"), "-q"}));
+          "--eta-up", "0.95", "--eta-low", "0.9", "--learn", "thresholds", "--out", path("trained"), "-q"}));
   c.check(path("trained/report.json"), "train spreading");
 
   writeOakland("a.xyz_label_conf", 1);

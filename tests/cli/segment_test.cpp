@@ -134,7 +134,7 @@ TEST_F(SegmentCli, BenchPrintsOneJsonObject) {
   EXPECT_EQ(j["stage"], "segment");
   EXPECT_EQ(j["width"], 60);
   EXPECT_EQ(j["height"], 20);
-  EXPECT_EQ(j["threads"], 1);
+  EXPECT_GE(j["threads"].get<int>(), 1);  // --threads 0 (default) = all cores
   EXPECT_GT(j["median_ms"].get<double>(), 0.0);
   EXPECT_EQ(j["reference"]["name"], "opencv_ximgproc_graphsegmentation");
   EXPECT_GT(j["reference"]["median_ms"].get<double>(), 0.0);
@@ -151,7 +151,7 @@ TEST_F(SegmentCli, CwfidLayoutSegmentsRedAndNir) {
   const nlohmann::json report = nlohmann::json::parse(slurp(out / "report.json"));
   EXPECT_EQ(report["items"][0]["channels"], nlohmann::json({"red", "nir"}));
   EXPECT_GT(report["items"][0]["segments"].get<int>(), 10);
-  const cv::Mat labels = cv::imread((out / "002_image_labels.png").string());
+  const cv::Mat labels = cv::imread((out / "002_labels.png").string());
   EXPECT_EQ(labels.size(), cv::Size(1296, 966));  // pyramid labels come back at full size
 }
 

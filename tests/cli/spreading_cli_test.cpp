@@ -86,7 +86,7 @@ TEST_F(SpreadingCli, TrainWritesParamsThatBenchLoads) {
 TEST_F(SpreadingCli, BadSplitIsOneErrorLineAndNoOutput) {
   const std::string ds = writeBlockDataset();
   const CliResult t = run({"train", "spreading", "--dataset", ds, "--split", "half", "--out", path("p.json")});
-  EXPECT_EQ(t.code, 1);
+  EXPECT_EQ(t.code, 64);  // an option error
   ASSERT_EQ(t.errorLines().size(), 1u) << t.err;
   EXPECT_NE(t.errorLines()[0].find("--split"), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(path("p.json")));

@@ -50,10 +50,13 @@ TEST_F(SynthScene, WindWritesMotionTruth) {
   ASSERT_EQ(one.code, 0) << one.err;
   int files = 0;
   for (const auto& f : fs::directory_iterator(path("blow"))) {
-    EXPECT_EQ(readText(f.path()), readText(path("blow1") / f.path().filename())) << f.path();
     ++files;
+    if (f.path().filename() == "report.json") continue;  // its created_utc and timings differ
+    EXPECT_EQ(readText(f.path()), readText(path("blow1") / f.path().filename())) << f.path();
   }
-  EXPECT_EQ(files, 3 * 10 + 7);  // 10 per camera frame + calib, transforms, camera_info, poses, ontology, motion, manifest
+  // 11 per camera frame (with the sRGB display copy) + calib, transforms, camera_info, poses,
+  // ontology, motion, manifest, report.json
+  EXPECT_EQ(files, 3 * 11 + 8);
 }
 
 TEST_F(SynthScene, MultiCamAndStereoThroughTheFrameHook) {
