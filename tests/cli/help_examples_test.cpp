@@ -47,6 +47,11 @@ std::vector<std::string> examplesOf(const std::string& help) {
 }
 
 TEST_F(HelpExamples, EveryHelpExampleRunsAsWritten) {
+#ifdef __SANITIZE_ADDRESS__
+  // Minutes of real-data runs (Oakland training and classification dominate); the Release pass of
+  // CI runs it, the sanitizer pass would only repeat the same command lines several times slower.
+  GTEST_SKIP() << "runs in the Release build";
+#endif
   SYLVA_REQUIRE_DATA("cwfid");
   SYLVA_REQUIRE_DATA("oakland");
   SYLVA_REQUIRE_DATA("rellis3d-example");

@@ -137,7 +137,7 @@ TEST_F(FeaturesCli, ColorNeedsGreenAndBlue) {
   const CliRun r = runCli("features color --input " + img.string() + " --layout cwfid --out " +
                            (dir_ / "col").string(), dir_);
   EXPECT_NE(r.code, 0);
-  EXPECT_NE(r.err.find("sylva: error: green"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("features color needs red, green and blue"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "col" / "report.json"));
 }
 
@@ -150,11 +150,11 @@ TEST_F(FeaturesCli, MissingInputAndBadOptionsFailCleanly) {
   cv::imwrite((dir_ / "g.png").string(), cv::Mat(20, 20, CV_8UC3, cv::Scalar(9, 99, 199)));
   r = runCli("features texture --input " + (dir_ / "g.png").string() + " --omega0 0.2 --out " +
                  (dir_ / "o").string(), dir_);
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 64);  // an option error
   EXPECT_NE(r.err.find("--omega0"), std::string::npos) << r.err;
   r = runCli("features texture --input " + (dir_ / "g.png").string() + " --band nir --out " +
                  (dir_ / "o").string(), dir_);
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 64);  // an option error
   EXPECT_NE(r.err.find("--band"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir_ / "o" / "report.json"));
 }
