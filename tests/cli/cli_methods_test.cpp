@@ -20,12 +20,12 @@ class CliMethods : public CliTest {
   }
 };
 
-// The failure contract of a bad option: exit 1, exactly one error line containing `words`, and
-// nothing written at `output`.
+// The failure contract of a bad option or file: exactly one error line containing `words`, exit 64
+// (usage) when it names an option, 1 when it names a file, and nothing written at `output`.
 void expectUsageError(const CliResult& r, const std::vector<std::string>& words, const fs::path& output) {
-  EXPECT_EQ(r.code, 1);
   const auto lines = r.errorLines();
   ASSERT_EQ(lines.size(), 1u) << r.err;
+  EXPECT_EQ(r.code, lines[0].rfind("sylva: error: -", 0) == 0 ? 64 : 1) << lines[0];
   for (const std::string& w : words) EXPECT_NE(lines[0].find(w), std::string::npos) << lines[0];
   EXPECT_FALSE(fs::exists(output)) << output;
 }
@@ -36,25 +36,25 @@ TEST_F(CliMethods, DetectWithASpecAndDebugImages) {
                            "index:ndvi@otsu", "--debug-images", "--out", path("out"), "--quiet"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("index:ndvi@otsu"), std::string::npos) << r.out;
-  const cv::Mat mask = cv::imread(path("out/a_rgb_mask.png"), cv::IMREAD_UNCHANGED);
+  const cv::Mat mask = cv::imread(path("out/a_mask.png"), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(mask.type(), CV_8UC1);
   EXPECT_EQ(cv::countNonZero(mask), 8 * 12);
   // --debug-images adds the viewable score map.
-  const cv::Mat view = cv::imread(path("out/a_rgb_score.png"), cv::IMREAD_UNCHANGED);
+  const cv::Mat view = cv::imread(path("out/a_score.png"), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(view.type(), CV_8UC3);
   EXPECT_NE(view.at<cv::Vec3b>(3, 1), view.at<cv::Vec3b>(3, 14));
   const nlohmann::json rep = readJson(path("out/report.json"));
   EXPECT_EQ(rep["method"], "index:ndvi@otsu");
   EXPECT_EQ(rep["parameters"]["mode"], "otsu");
-  EXPECT_EQ(rep["items"][0]["outputs"]["score_view"], path("out/a_rgb_score.png"));
+  EXPECT_EQ(rep["items"][0]["outputs"]["score_view"], "a_score.png");
 
   // Without --debug-images there is no score view.
   ASSERT_EQ(run({"detect", "vegetation", "--input", a[0], a[1], "--layout", "rgb+nir", "--method", "index:ndvi",
                  "--out", path("plain"), "--quiet"})
                 .code,
             0);
-  EXPECT_FALSE(fs::exists(path("plain/a_rgb_score.png")));
-  EXPECT_TRUE(fs::exists(path("plain/a_rgb_score.tiff")));
+  EXPECT_FALSE(fs::exists(path("plain/a_score.png")));
+  EXPECT_TRUE(fs::exists(path("plain/a_score.tiff")));
   EXPECT_EQ(readJson(path("plain/report.json"))["method"], "index:ndvi@0.3");
 }
 
