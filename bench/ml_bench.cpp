@@ -38,10 +38,10 @@ using namespace sylva::ml;
 
 constexpr int kDims = 20, kTrainPerClass = 1000, kProbe = 10000;
 
-Dataset makeData(int perClass, unsigned seed) {
+TrainingSet makeData(int perClass, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<float> g(0.f, 1.f);
-  Dataset d;
+  TrainingSet d;
   d.classNames = {"scatter", "linear", "surface"};
   d.features.create(3 * perClass, kDims, CV_32F);
   for (int k = 0; k < 3; ++k)
@@ -54,8 +54,8 @@ Dataset makeData(int perClass, unsigned seed) {
 }
 
 struct Fixture {
-  Dataset train = makeData(kTrainPerClass, 1);
-  Dataset probe = makeData(kProbe / 3 + 1, 2);
+  TrainingSet train = makeData(kTrainPerClass, 1);
+  TrainingSet probe = makeData(kProbe / 3 + 1, 2);
   SvmClassifier svm;
   ForestClassifier forest;
   svm_model* ref = nullptr;

@@ -48,7 +48,7 @@ std::string withoutChecksums(const std::string& side) {
 
 const Models& models() {
   static const Models m = [] {
-    Dataset d;
+    TrainingSet d;
     d.classNames = {"scatter", "linear", "surface"};
     d.featureNames = {"a", "b"};
     std::mt19937 rng(1);

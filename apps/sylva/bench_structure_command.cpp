@@ -30,6 +30,7 @@
 #include "sylva/core/error.hpp"
 #include "sylva/io/point_cloud_io.hpp"
 #include "sylva/io/range_image.hpp"
+#include "sylva/terrain/structure_classifier.hpp"
 
 namespace sylva::cli {
 namespace {
@@ -49,8 +50,8 @@ void runBenchStructure(const BenchStructureOptions& o) {
   reuseFreedMemory();  // steady state of a scan-after-scan process (cloud_support.hpp)
   const PointCloud cloud = io::readPointCloud(o.input);
   const io::CloudLayout layout = o.ouster ? io::CloudLayout::Ouster64 : io::CloudLayout::Unorganised;
-  const CloudModel model = CloudModel::load(o.model, "structure");
-  const terrain::StructureClassifier sc = terrain::StructureClassifier::load(o.model);
+  const std::unique_ptr<terrain::CloudClassifier> model = loadCloudModel(o.model, "structure");
+  const auto& sc = static_cast<const terrain::StructureClassifier&>(*model);  // method checked above
   tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(o.threads));
   const int oldCv = cv::getNumThreads();
   cv::setNumThreads(o.threads);
@@ -60,10 +61,10 @@ void runBenchStructure(const BenchStructureOptions& o) {
   std::vector<std::string> stageOrder;
   std::size_t usable = 0;
   const Timing whole = medianTiming(o.repeat, [&] {
-    const terrain::CloudClassification c = classifyCloud(model, cloud, layout);
-    for (const auto& [name, ms] : c.stageMs) {
-      if (!stageRuns.count(name)) stageOrder.push_back(name);
-      stageRuns[name].push_back(ms);
+    const terrain::CloudClassification c = classifyCloud(*model, cloud, layout);
+    for (const auto& stage : c.timings.stages()) {
+      if (!stageRuns.count(stage.name)) stageOrder.push_back(stage.name);
+      stageRuns[stage.name].push_back(stage.ms.value_or(0.0));
     }
     usable = 0;
     for (int k : c.classOfPoint) usable += k >= 0;

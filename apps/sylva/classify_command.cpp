@@ -12,6 +12,7 @@
 #include "command.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/io/atomic_write.hpp"
+#include "sylva/io/file_set.hpp"
 #include "sylva/io/point_cloud_io.hpp"
 
 namespace sylva::cli {
@@ -28,7 +29,7 @@ struct ClassifyCloudOptions {
   bool noPly = false;
 };
 
-nlohmann::json classifyOne(const CloudModel& model, const std::string& id, const PointCloud& cloud,
+nlohmann::json classifyOne(const terrain::CloudClassifier& model, const std::string& id, const PointCloud& cloud,
                            io::CloudLayout layout, const std::filesystem::path& out, bool writePly) {
   cv::Mat cells;
   const auto t0 = std::chrono::steady_clock::now();
@@ -50,15 +51,19 @@ nlohmann::json classifyOne(const CloudModel& model, const std::string& id, const
       colors[i] = res.classColors[static_cast<std::size_t>(k)];
     }
   }
-  io::writeLabelFile(out / (id + ".label"), labels);
+  // The products of one cloud are one unit: a failure leaves none of them (io/file_set.hpp).
+  io::AtomicFileSet products;
+  products.add(out / (id + ".label"), io::encodeLabelFile(labels));
   if (writePly) {
     PointCloud plain = cloud;
     plain.labels = labels;
-    io::writeColoredPly(out / (id + ".ply"), plain, colors);
+    const std::filesystem::path ply = out / (id + ".ply");
+    products.add(ply, io::encodeColoredPly(plain, colors, ply.string()));
   }
-  if (!cells.empty()) io::writeImageAtomic(out / (id + "_classes.png"), renderClassStrip(cells, res.classColors, 4));
+  if (!cells.empty()) products.addImage(out / (id + "_classes.png"), renderClassStrip(cells, res.classColors, 4));
+  products.commit();
   nlohmann::json stages = nlohmann::json::object();
-  for (const auto& [name, ms] : res.stageMs) stages[name] = ms;
+  for (const auto& stage : res.timings.stages()) stages[stage.name] = stage.ms.value_or(0.0);
   nlohmann::json perClass = nlohmann::json::object();
   for (std::size_t k = 0; k < counts.size(); ++k) perClass[res.classNames[k]] = counts[k];
   return {{"id", id},          {"points", cloud.size()}, {"unclassified", unclassified},
@@ -68,7 +73,7 @@ nlohmann::json classifyOne(const CloudModel& model, const std::string& id, const
 void runClassify(const ClassifyCloudOptions& o, Context& ctx) {
   reuseFreedMemory();  // clouds one after another reuse their buffers (cloud_support.hpp)
   if (o.inputs.empty() == o.dataset.empty()) throw Error("--input", "give either --input CLOUD... or --dataset SPEC");
-  const CloudModel model = CloudModel::load(o.model, o.method);
+  const std::unique_ptr<terrain::CloudClassifier> model = loadCloudModel(o.model, o.method);
   std::filesystem::create_directories(o.out);
   struct Item {
     std::string id;
@@ -101,14 +106,14 @@ void runClassify(const ClassifyCloudOptions& o, Context& ctx) {
   for (const auto& it : items) {
     try {
       const PointCloud cloud = it.fromDataset ? io::loadCloudItem(it.dsItem) : io::readPointCloud(it.path);
-      perItem.push_back(classifyOne(model, it.id, cloud, layout, o.out, !o.noPly));
+      perItem.push_back(classifyOne(*model, it.id, cloud, layout, o.out, !o.noPly));
     } catch (const std::exception& e) {
       ++failed;
       perItem.push_back({{"id", it.id}, {"error", reportItemError(ctx, {it.path}, e)}});
     }
     progress.step(it.id);
   }
-  const io::LabelGrouping& g = model.grouping();
+  const LabelGrouping& g = model->grouping();
   nlohmann::json classes = nlohmann::json::array();
   for (const auto& c : g.classes) classes.push_back(c.name);
   const nlohmann::json report = {{"method", o.method},

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "sylva/core/error.hpp"
+#include "sylva/core/text.hpp"
 #include "sylva/io/band_layout.hpp"
 
 namespace sylva::cli {
@@ -49,9 +50,7 @@ std::vector<spectral::IndexKind> parseIndexList(const std::string& text, const s
   std::size_t pos = 0;
   while (pos <= text.size()) {
     const std::size_t comma = std::min(text.find(',', pos), text.size());
-    std::string name = trim(text.substr(pos, comma - pos));
-    std::transform(name.begin(), name.end(), name.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    const std::string name = toLowerAscii(trim(text.substr(pos, comma - pos)));
     const auto kind = spectral::parseIndex(name);
     if (!kind) throw Error(option, "unknown index '" + name + "' (known: " + knownIndices() + ")");
     if (std::find(kinds.begin(), kinds.end(), *kind) == kinds.end()) kinds.push_back(*kind);

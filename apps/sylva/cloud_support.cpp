@@ -4,12 +4,26 @@
 
 #include <chrono>
 
+#include <nlohmann/json.hpp>
+
 #include "sylva/core/error.hpp"
+#include "sylva/io/file_set.hpp"
 
 namespace sylva::cli {
 
+namespace {
+// The library names the parameter ("split"); the user typed --split.
+io::CloudSplit parseSplitOption(const std::string& text) {
+  try {
+    return io::parseCloudSplit(text);
+  } catch (const Error& e) {
+    throw Error("--split", e.problem());
+  }
+}
+}  // namespace
+
 io::CloudSplit resolveSplit(const std::string& text, const io::CloudDataset& ds, bool training) {
-  if (text != "auto") return io::parseCloudSplit(text);
+  if (text != "auto") return parseSplitOption(text);
   if (ds.kind != "oakland") return io::CloudSplit::All;
   return training ? io::CloudSplit::Train : io::CloudSplit::Test;
 }
@@ -26,33 +40,28 @@ bool columnInSplit(int col, int cols, int sectors, io::CloudSplit split) {
 }
 
 io::CloudSplit resolveSectorSplit(const std::string& text, int sectors, bool training) {
-  if (text != "auto") return io::parseCloudSplit(text);
+  if (text != "auto") return parseSplitOption(text);
   if (sectors <= 0) return io::CloudSplit::All;
   return training ? io::CloudSplit::Train : io::CloudSplit::Test;
 }
 
-CloudModel CloudModel::load(const std::filesystem::path& path, const std::string& method) {
+std::unique_ptr<terrain::CloudClassifier> loadCloudModel(const std::filesystem::path& path, const std::string& method) {
   if (!std::filesystem::is_regular_file(path)) throw Error(path.string(), "model file not found");
-  const std::string found = terrain::cloudModelMethod(path);
-  if (found != method)
+  const nlohmann::json document = io::readJsonFile(path);
+  const std::string found = terrain::cloudModelMethod(document, path.string());
+  if (!method.empty() && found != method)
     throw Error(path.string(), "model was trained with --method " + found + ", not " + method);
-  CloudModel m;
-  m.method_ = method;
-  if (method == "structure")
-    m.structure_ = std::make_shared<terrain::StructureClassifier>(terrain::StructureClassifier::load(path));
-  else if (method == "lalonde")
-    m.lalonde_ = std::make_shared<terrain::LalondeClassifier>(terrain::LalondeClassifier::load(path));
-  else
-    throw Error("--method", "expected structure or lalonde, got '" + method + "'");
-  return m;
+  const std::filesystem::path folder = path.parent_path();
+  return terrain::loadCloudClassifier(
+      document, [&](const std::string& name) { return io::readFileBytes(folder / name); }, path.string());
 }
 
-terrain::CloudClassification CloudModel::classify(const PointCloud& cloud) const {
-  return structure_ ? structure_->classify(cloud) : lalonde_->classify(cloud);
-}
-
-const io::LabelGrouping& CloudModel::grouping() const {
-  return structure_ ? structure_->grouping() : lalonde_->grouping();
+void saveCloudModel(const terrain::CloudClassifier& classifier, const std::filesystem::path& path) {
+  terrain::ModelFiles files = classifier.toModelFiles(path.filename().string());
+  io::AtomicFileSet set;
+  for (auto& [name, bytes] : files.companions) set.add(path.parent_path() / name, std::move(bytes));
+  set.addJson(path, files.document);  // last: a reader that finds the document finds its companions
+  set.commit();
 }
 
 cv::Mat cellClassImage(const io::RangeImage& ri, const std::vector<int>& classOfPoint) {
@@ -66,19 +75,18 @@ cv::Mat cellClassImage(const io::RangeImage& ri, const std::vector<int>& classOf
   return out;
 }
 
-terrain::CloudClassification classifyCloud(const CloudModel& model, const PointCloud& fileOrder,
+terrain::CloudClassification classifyCloud(const terrain::CloudClassifier& model, const PointCloud& fileOrder,
                                            io::CloudLayout organise, cv::Mat* cellClass) {
   if (organise == io::CloudLayout::Unorganised) return model.classify(fileOrder);
   const auto t0 = std::chrono::steady_clock::now();
   const io::RangeImage ri = io::ousterRangeImage(fileOrder);
-  const double organiseMs =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double organiseMs = sylva::millisecondsSince(t0);
   terrain::CloudClassification cells = model.classify(ri.organised);
   terrain::CloudClassification out;
   out.classNames = cells.classNames;
   out.classColors = cells.classColors;
-  out.stageMs.emplace_back("organise", organiseMs);
-  out.stageMs.insert(out.stageMs.end(), cells.stageMs.begin(), cells.stageMs.end());
+  out.timings.record("organise", organiseMs);
+  out.timings.append(cells.timings);
   out.classOfPoint.assign(fileOrder.size(), terrain::kUnclassified);
   const int cols = ri.index.cols;
   for (int r = 0; r < ri.index.rows; ++r) {

@@ -1,5 +1,5 @@
 // Helpers shared by `sylva train structure`, `sylva classify cloud` and `sylva eval cloud`:
-// dataset split defaults, a model of either method behind one call, Ouster organisation, label
+// dataset split defaults, reading and writing cloud model files, Ouster organisation, label
 // rendering.
 #pragma once
 
@@ -13,8 +13,7 @@
 #include "sylva/io/cloud_dataset.hpp"
 #include "sylva/io/label_grouping.hpp"
 #include "sylva/io/range_image.hpp"
-#include "sylva/terrain/lalonde_classifier.hpp"
-#include "sylva/terrain/structure_classifier.hpp"
+#include "sylva/terrain/cloud_classifier.hpp"
 
 namespace sylva::cli {
 
@@ -34,25 +33,18 @@ io::CloudSplit resolveSectorSplit(const std::string& text, int sectors, bool tra
 // than the features on a shared VM). Process-wide; call once before a classification loop.
 void reuseFreedMemory();
 
-// A trained model of either method.
-class CloudModel {
- public:
-  // Throws sylva::Error(path, ...) when the file's method differs from `method`.
-  static CloudModel load(const std::filesystem::path& path, const std::string& method);
-  terrain::CloudClassification classify(const PointCloud& cloud) const;
-  const io::LabelGrouping& grouping() const;
-  const std::string& method() const noexcept { return method_; }
-
- private:
-  std::string method_;
-  std::shared_ptr<terrain::StructureClassifier> structure_;
-  std::shared_ptr<terrain::LalondeClassifier> lalonde_;
-};
+// Reads a cloud model file and its companions (beside it) and rebuilds the classifier
+// (terrain::loadCloudClassifier). Throws sylva::Error(path, ...) when the file's method differs
+// from `method` (empty = any).
+std::unique_ptr<terrain::CloudClassifier> loadCloudModel(const std::filesystem::path& path,
+                                                         const std::string& method = "");
+// Writes the model document at `path` and its companions beside it, as one unit (all or nothing).
+void saveCloudModel(const terrain::CloudClassifier& classifier, const std::filesystem::path& path);
 
 // Classifies a file-order cloud. With organise = Ouster64 the scan is organised first
 // (io::ousterRangeImage) and the result mapped back to file order; `cellClass` (optional)
 // receives the rows x cols class image (CV_32S, -1 = no point / unclassified).
-terrain::CloudClassification classifyCloud(const CloudModel& model, const PointCloud& fileOrder,
+terrain::CloudClassification classifyCloud(const terrain::CloudClassifier& model, const PointCloud& fileOrder,
                                            io::CloudLayout organise, cv::Mat* cellClass = nullptr);
 
 // rows x cols class image -> BGR strip, each ring `rowScale` pixels tall; -1 black, -2 grey.

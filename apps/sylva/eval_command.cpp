@@ -8,6 +8,7 @@
 #include "cli_util.hpp"
 #include "command.hpp"
 #include "sylva/core/error.hpp"
+#include "sylva/core/text.hpp"
 #include "sylva/io/atomic_write.hpp"
 #include "sylva/io/dataset.hpp"
 #include "vegetation_run.hpp"
@@ -76,8 +77,8 @@ void runMethodsEval(const EvalOptions& o, eval::Protocol protocol, Context& ctx)
   }
   vegetation::DetectorConfig config;
   config.indexParams = o.indexParams;
-  const bool hasSpreading = std::any_of(specs.begin(), specs.end(), [](std::string s) {
-    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const bool hasSpreading = std::any_of(specs.begin(), specs.end(), [](const std::string& spec) {
+    const std::string s = toLowerAscii(spec);
     return s == "spreading" || s.rfind("spreading@", 0) == 0;
   });
   if (o.spreading.given() && !hasSpreading)

@@ -8,6 +8,8 @@
 #include "cloud_support.hpp"
 #include "command.hpp"
 #include "sylva/core/error.hpp"
+#include "sylva/terrain/lalonde_classifier.hpp"
+#include "sylva/terrain/structure_classifier.hpp"
 
 namespace sylva::cli {
 namespace {
@@ -86,7 +88,11 @@ void runTrain(const TrainStructureOptions& o, Context& ctx) {
   };
   if (o.method == "structure") {
     terrain::StructureClassifierParams p;
-    p.learner = terrain::parseStructureLearner(o.classifier);
+    try {
+      p.learner = terrain::parseStructureLearner(o.classifier);
+    } catch (const Error& e) {
+      throw Error("--classifier", e.problem());  // the library names the parameter, the user typed the flag
+    }
     p.maxSamplesPerClass = o.samplesPerClass;
     p.seed = o.seed;
     p.forest.seed = o.seed;
@@ -103,14 +109,14 @@ void runTrain(const TrainStructureOptions& o, Context& ctx) {
     p.tunePrecisionKeep = o.precisionKeep;
     terrain::StructureClassifier sc(p);
     sc.train(clouds, grouping, report);
-    sc.save(o.out);
+    saveCloudModel(sc, o.out);
   } else if (o.method == "lalonde") {
     terrain::LalondeParams p;
     p.seed = o.seed;
     if (o.samplesPerClass) p.maxSamplesPerClass = o.samplesPerClass;
     terrain::LalondeClassifier lc(p);
     lc.train(clouds, grouping, report);
-    lc.save(o.out);
+    saveCloudModel(lc, o.out);
   } else {
     throw Error("--method", "expected structure or lalonde, got '" + o.method + "'");
   }

@@ -1,4 +1,5 @@
 #include "sylva/core/band.hpp"
+#include "sylva/core/text.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -17,9 +18,7 @@ std::string_view bandName(Band band) noexcept {
 }
 
 std::optional<Band> parseBand(std::string_view name) noexcept {
-  std::string lower(name);
-  std::transform(lower.begin(), lower.end(), lower.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const std::string lower = toLowerAscii(name);
   if (lower == "red" || lower == "r") return Band::Red;
   if (lower == "green" || lower == "g") return Band::Green;
   if (lower == "blue" || lower == "b") return Band::Blue;

@@ -1,19 +1,9 @@
-// Internal text helpers shared by the parsers of the library (not installed).
+// Kept for src/vegetation/spreading_params.cpp only (owned by the spreading work, which switches
+// to the public "sylva/core/text.hpp" when it is next edited); new code includes that header.
 #pragma once
 
-#include <algorithm>
-#include <cctype>
-#include <string>
-#include <string_view>
+#include "sylva/core/text.hpp"
 
 namespace sylva::detail {
-
-// ASCII lower-case copy: option values and names are compared case-insensitively.
-inline std::string toLowerAscii(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
-}
-
+using sylva::toLowerAscii;
 }  // namespace sylva::detail

@@ -10,7 +10,6 @@
 // The runs' candidates are gathered once per cell into a block (coordinates + double moment
 // records, geometry_detail.hpp) that every query point of the cell scans with the SIMD kernel of
 // geometry_radius_kernel.cpp.
-#include <nanoflann.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
@@ -24,6 +23,7 @@
 
 #include "geometry_detail.hpp"
 #include "sylva/core/error.hpp"
+#include "sylva/core/point_index.hpp"
 
 namespace sylva::features::detail {
 namespace {
@@ -301,30 +301,13 @@ std::vector<std::vector<std::uint32_t>> radiusNeighboursImpl(const PointCloud& c
   return result;
 }
 
-// ---- k nearest neighbours (nanoflann) --------------------------------------------------------
-namespace {
-
-struct CompactCloud {
-  std::vector<float> x, y, z;
-  std::size_t kdtree_get_point_count() const { return x.size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t dim) const {
-    return dim == 0 ? x[i] : (dim == 1 ? y[i] : z[i]);
-  }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CompactCloud>,
-                                                   CompactCloud, 3, std::uint32_t>;
-
-}  // namespace
+// ---- k nearest neighbours (core PointIndex) ---------------------------------------------------
 
 void knnFeatures(const PointCloud& cloud, const std::vector<std::uint8_t>& usable, int k,
                  const std::vector<std::int32_t>& segment, EigenFeatureSet& out,
                  std::vector<std::uint8_t>& status) {
   const std::size_t n = cloud.size();
-  CompactCloud pts;
+  PointCloud pts;  // the usable points, compact
   std::vector<std::uint32_t> original;
   for (std::size_t i = 0; i < n; ++i) {
     if (!usable[i]) {
@@ -338,15 +321,14 @@ void knnFeatures(const PointCloud& cloud, const std::vector<std::uint8_t>& usabl
     original.push_back(static_cast<std::uint32_t>(i));
   }
   if (original.empty()) return;
-  KdTree tree(3, pts, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  tree.buildIndex();
+  const PointIndex tree(pts);
   const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(k), original.size());
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, original.size(), 256), [&](const auto& range) {
     std::vector<std::uint32_t> idx(kk);
     std::vector<float> d2(kk);
     for (std::size_t q = range.begin(); q != range.end(); ++q) {
       const float query[3] = {pts.x[q], pts.y[q], pts.z[q]};
-      const std::size_t found = tree.knnSearch(query, kk, idx.data(), d2.data());
+      const std::size_t found = tree.nearest(query, kk, idx.data(), d2.data());
       const std::uint32_t i = original[q];
       Moments m;
       if (segment.empty() || segment[i] >= 0) {

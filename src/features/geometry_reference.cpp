@@ -1,7 +1,6 @@
 // Textbook reference versions of the radius and grid-window eigen-features (nanoflann KD-tree per
 // radius, two-pass Eigen covariance, iterative SelfAdjointEigenSolver). Contract:
 // include/sylva/features/geometry_reference.hpp.
-#include <nanoflann.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -14,26 +13,13 @@
 
 #include "geometry_detail.hpp"
 #include "sylva/core/error.hpp"
+#include "sylva/core/point_index.hpp"
 #include "sylva/features/geometry_reference.hpp"
 
 namespace sylva::features {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-
-struct CloudAdaptor {
-  const PointCloud* c;
-  std::size_t kdtree_get_point_count() const { return c->size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t d) const {
-    return d == 0 ? c->x[i] : (d == 1 ? c->y[i] : c->z[i]);
-  }
-  template <class B>
-  bool kdtree_get_bbox(B&) const {
-    return false;
-  }
-};
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>,
-                                                 CloudAdaptor, 3, std::uint32_t>;
 
 // Features of the points idx[0..m) of `valid` coordinates: two-pass covariance, iterative solver.
 // Same conventions as eigenFeaturesFromCovariance (sign rule z, y, x; clamp at 0).
@@ -99,25 +85,20 @@ std::vector<EigenFeatureSet> computeEigenFeaturesReference(const PointCloud& clo
       pts.push(cloud.x[i], cloud.y[i], cloud.z[i]);
       original.push_back(static_cast<std::uint32_t>(i));
     }
-  CloudAdaptor adaptor{&pts};
-  Tree tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-  if (!original.empty()) tree.buildIndex();
+  const PointIndex tree(pts);
 
   std::vector<EigenFeatureSet> result(radii.size());
   for (std::size_t s = 0; s < radii.size(); ++s) {
     EigenFeatureSet& out = result[s];
     out.resize(n, options.withVectors);
     std::vector<std::uint8_t> status(n, detail::kInvalid);
-    // nanoflann keeps d2 < radius (strict); the next float above r^2 makes it inclusive.
-    const float r2 = std::nextafter(radii[s] * radii[s], std::numeric_limits<float>::infinity());
+    const float r2 = radii[s] * radii[s];  // within() is inclusive
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, original.size(), 256), [&](const auto& range) {
       std::vector<std::pair<std::uint32_t, float>> hits;
       std::vector<std::uint32_t> idx;
-      nanoflann::SearchParams params;
-      params.sorted = false;
       for (std::size_t q = range.begin(); q != range.end(); ++q) {
         const float query[3] = {pts.x[q], pts.y[q], pts.z[q]};
-        tree.radiusSearch(query, r2, hits, params);
+        tree.within(query, r2, hits);
         idx.clear();
         for (const auto& h : hits) idx.push_back(h.first);
         status[original[q]] = storeReference(out, original[q], pts, idx.data(), idx.size(), minPoints);

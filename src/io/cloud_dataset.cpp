@@ -55,7 +55,7 @@ CloudSplit parseCloudSplit(std::string_view text) {
   if (text == "all") return CloudSplit::All;
   if (text == "train") return CloudSplit::Train;
   if (text == "test") return CloudSplit::Test;
-  throw Error("--split", "expected all, train or test, got '" + std::string(text) + "'");
+  throw Error("split", "expected all, train or test, got '" + std::string(text) + "'");
 }
 
 const char* toString(CloudSplit split) noexcept {

@@ -14,6 +14,7 @@
 
 #include "image_detail.hpp"
 #include "sylva/core/error.hpp"
+#include "sylva/core/text.hpp"
 #include "sylva/io/atomic_write.hpp"
 #include "sylva/io/band_layout.hpp"
 
@@ -285,14 +286,7 @@ Dataset openManifest(const fs::path& manifest, std::string kind) {
   return ds;
 }
 
-bool endsWith(std::string_view s, std::string_view suffix) {
-  if (s.size() < suffix.size()) return false;
-  return std::equal(suffix.begin(), suffix.end(), s.end() - static_cast<std::ptrdiff_t>(suffix.size()),
-                    [](char a, char b) {
-                      return std::tolower(static_cast<unsigned char>(a)) ==
-                             std::tolower(static_cast<unsigned char>(b));
-                    });
-}
+bool endsWith(std::string_view s, std::string_view suffix) { return endsWithIgnoreCase(s, suffix); }
 
 // CSV field text: quoted when it would otherwise be misread (commas, quotes, edge spaces, a
 // leading '#', which would make the line a comment).

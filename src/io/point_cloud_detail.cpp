@@ -134,12 +134,6 @@ std::string_view nextLine(std::string_view text, std::size_t& pos) noexcept {
   return text.substr(start, stop - start);
 }
 
-std::string lowerCase(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
 Role roleFromName(const std::string& n) noexcept {
   if (n == "x") return kX;
   if (n == "y") return kY;

@@ -45,7 +45,6 @@ std::string_view nextToken(std::string_view& rest) noexcept;
 // Next line of `text` starting at `pos` (without '\n' or '\r'), advancing pos past the newline.
 std::string_view nextLine(std::string_view text, std::size_t& pos) noexcept;
 
-std::string lowerCase(std::string_view s);
 
 // What a PLY property / PCD field holds. Names (lower-cased): x, y, z; intensity, reflectance,
 // scalar_intensity; label, class, scalar_label.

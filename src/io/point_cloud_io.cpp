@@ -3,12 +3,13 @@
 
 #include "point_cloud_detail.hpp"
 #include "sylva/core/error.hpp"
+#include "sylva/core/text.hpp"
 #include "sylva/io/point_cloud_io.hpp"
 
 namespace sylva::io {
 
 PointCloud readPointCloud(const std::filesystem::path& path) {
-  const std::string name = detail::lowerCase(path.filename().string());
+  const std::string name = toLowerAscii(path.filename().string());
   const auto endsWith = [&](std::string_view suffix) {
     return name.size() >= suffix.size() && name.compare(name.size() - suffix.size(),
                                                         suffix.size(), suffix) == 0;

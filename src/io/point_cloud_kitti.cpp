@@ -78,10 +78,14 @@ void attachLabels(PointCloud& cloud, const std::vector<std::uint32_t>& raw,
   for (std::size_t i = 0; i < raw.size(); ++i) cloud.labels[i] = semanticId(raw[i]);
 }
 
-void writeLabelFile(const std::filesystem::path& path, const std::vector<std::uint32_t>& labels) {
+std::string encodeLabelFile(const std::vector<std::uint32_t>& labels) {
   std::string bytes(labels.size() * 4, '\0');
   for (std::size_t i = 0; i < labels.size(); ++i) detail::storeLe32(bytes.data() + 4 * i, labels[i]);
-  writeFileAtomic(path, bytes);
+  return bytes;
+}
+
+void writeLabelFile(const std::filesystem::path& path, const std::vector<std::uint32_t>& labels) {
+  writeFileAtomic(path, encodeLabelFile(labels));
 }
 
 }  // namespace sylva::io

@@ -7,6 +7,7 @@
 
 #include "point_cloud_detail.hpp"
 #include "sylva/core/error.hpp"
+#include "sylva/core/text.hpp"
 #include "sylva/io/point_cloud_io.hpp"
 
 namespace sylva::io {
@@ -85,7 +86,7 @@ PcdHeader parsePcdHeader(const std::string& path, std::string_view text) {
     const std::string where = "header line " + std::to_string(lineNo) + ": ";
     const std::vector<std::string_view> t = tokens(line);
     if (t.empty() || t[0].front() == '#') continue;
-    const std::string key = detail::lowerCase(t[0]);
+    const std::string key = toLowerAscii(t[0]);
     auto one = [&](std::uint64_t& v) {
       if (t.size() != 2 || !detail::parseUint64(t[1], v))
         throw Error(path, where + "expected '" + std::string(t[0]) + " <count>'");
@@ -109,7 +110,7 @@ PcdHeader parsePcdHeader(const std::string& path, std::string_view text) {
       one(h.points);
       h.havePoints = true;
     } else if (key == "data") {
-      const std::string d = t.size() == 2 ? detail::lowerCase(t[1]) : "";
+      const std::string d = t.size() == 2 ? toLowerAscii(t[1]) : "";
       if (d == "ascii") h.data = Data::Ascii;
       else if (d == "binary") h.data = Data::Binary;
       else if (d == "binary_compressed") h.data = Data::Compressed;
@@ -140,7 +141,7 @@ PcdHeader parsePcdHeader(const std::string& path, std::string_view text) {
       throw Error(path, "field '" + f.name + "': bad COUNT '" + std::string(counts[i]) + "'");
     f.offset = h.pointSize;
     h.pointSize += f.size * f.count;
-    const std::string n = detail::lowerCase(f.name);
+    const std::string n = toLowerAscii(f.name);
     const Role r = detail::roleFromName(n);
     if (r != kNone && !seen[r]) {
       if ((r == kX || r == kY || r == kZ) && f.count != 1)

@@ -11,6 +11,7 @@
 
 #include "point_cloud_detail.hpp"
 #include "sylva/core/error.hpp"
+#include "sylva/core/text.hpp"
 #include "sylva/io/atomic_write.hpp"
 #include "sylva/io/point_cloud_io.hpp"
 
@@ -128,7 +129,7 @@ PlyHeader parsePlyHeader(const std::string& path, std::string_view text) {
     h.vertexElement = static_cast<int>(i);
     bool seen[6] = {false, false, false, false, false, false};
     for (Property& p : e.props) {
-      const Role r = detail::roleFromName(detail::lowerCase(p.name));
+      const Role r = detail::roleFromName(toLowerAscii(p.name));
       if (r == kNone || p.list || seen[r]) continue;  // first matching scalar property wins
       seen[r] = true;
       p.role = r;
@@ -257,12 +258,12 @@ PointCloud readPly(const std::filesystem::path& path) {
   return h.format == Format::Ascii ? readAscii(p, bytes, h) : readBinary(p, bytes, h);
 }
 
-void writeColoredPly(const std::filesystem::path& path, const PointCloud& cloud,
-                     const std::vector<cv::Vec3b>& colorsBgr, const PlyWriteOptions& options) {
+std::string encodeColoredPly(const PointCloud& cloud, const std::vector<cv::Vec3b>& colorsBgr,
+                             const std::string& subject, const PlyWriteOptions& options) {
   cloud.validate();
   const std::size_t n = cloud.size();
   if (colorsBgr.size() != n)
-    throw Error(path.string(), "expected " + std::to_string(n) + " colours, found " +
+    throw Error(subject, "expected " + std::to_string(n) + " colours, found " +
                                    std::to_string(colorsBgr.size()));
   const bool wi = options.intensity && cloud.hasIntensity();
   const bool wl = options.labels && cloud.hasLabels();
@@ -315,7 +316,12 @@ void writeColoredPly(const std::filesystem::path& path, const PointCloud& cloud,
       o += 3;
     }
   }
-  writeFileAtomic(path, out);
+  return out;
+}
+
+void writeColoredPly(const std::filesystem::path& path, const PointCloud& cloud,
+                     const std::vector<cv::Vec3b>& colorsBgr, const PlyWriteOptions& options) {
+  writeFileAtomic(path, encodeColoredPly(cloud, colorsBgr, path.string(), options));
 }
 
 void writeColoredPly(const std::filesystem::path& path, const PointCloud& cloud,

@@ -156,7 +156,7 @@ DecisionRule DecisionRule::fromJson(const json& j, const std::string& subject) {
 
 Classifier::~Classifier() = default;
 
-void Classifier::train(const Dataset& data) {
+void Classifier::train(const TrainingSet& data) {
   data.validate("dataset", !acceptsEmptyClasses());
   if (acceptsEmptyClasses()) {
     const auto present = data.classCounts();
@@ -208,10 +208,11 @@ void Classifier::restoreCommon(std::vector<std::string> classNames, FeatureScale
   rule_ = std::move(rule);
 }
 
-void Classifier::save(const fs::path& path) const {
-  if (!trained()) throw Error(path.string(), "cannot save an untrained classifier");
-  const std::string bytes = modelBytes();
-  json side = {{"format", kFormat},
+Classifier::Files Classifier::toFiles(const std::string& modelFileName) const {
+  if (!trained()) throw Error(modelFileName, "cannot save an untrained classifier");
+  Files f;
+  f.model = modelBytes();
+  const json side = {{"format", kFormat},
                {"kind", kind()},
                {"classes", classNames_},
                {"training_frequency", trainFrequency_},
@@ -219,13 +220,20 @@ void Classifier::save(const fs::path& path) const {
                {"params", paramsJson()},
                {"decision_rule", rule_.toJson()},
                {"score_kind", toString(scoreKind())},
-               {"model_file", path.filename().string()},
-               {"model_bytes", bytes.size()},
-               {"model_fnv1a64", fnv1a64(bytes)}};
+               {"model_file", modelFileName},
+               {"model_bytes", f.model.size()},
+               {"model_fnv1a64", fnv1a64(f.model)}};
+  f.sidecar = side.dump(2) + "\n";
+  return f;
+}
+
+void Classifier::save(const fs::path& path) const {
+  if (!trained()) throw Error(path.string(), "cannot save an untrained classifier");
+  const Files f = toFiles(path.filename().string());
   // Model first, sidecar second: a crash in between leaves a sidecar whose checksum no longer
   // matches, which the loader reports instead of loading a mismatched pair.
-  io::writeFileAtomic(path, bytes);
-  io::writeJsonAtomic(fs::path(path.string() + ".json"), side);
+  io::writeFileAtomic(path, f.model);
+  io::writeFileAtomic(fs::path(path.string() + ".json"), f.sidecar);
 }
 
 std::unique_ptr<Classifier> loadClassifierFromBytes(const std::string& sidecar,

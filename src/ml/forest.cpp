@@ -16,7 +16,7 @@ namespace sylva::ml {
 
 using nlohmann::json;
 
-struct ForestClassifier::Impl {
+struct detail::ForestModel {
   cv::Ptr<cv::ml::RTrees> trees;
   FlatForest flat;  // the same trees as compact node arrays (flat_forest.hpp), used to predict
 };
@@ -93,7 +93,7 @@ void ForestClassifier::fit(const cv::Mat& scaled, const std::vector<int>& labels
       throw Error("forest", std::string("OpenCV RTrees failed to train: ") + e.err);
     }
   }
-  auto impl = std::make_unique<Impl>();
+  auto impl = std::make_unique<detail::ForestModel>();
   impl->trees = rt;
   impl->flat = FlatForest::fromRTrees(*rt, classCount, scaled.cols, "forest");
   impl_ = std::move(impl);
@@ -143,7 +143,7 @@ void ForestClassifier::restore(const json& j, const std::string& bytes, const st
   }
   if (bytes.size() < 16 || bytes.compare(0, 5, "%YAML") != 0)
     throw Error(subject, "forest model is not an OpenCV YAML file");
-  auto impl = std::make_unique<Impl>();
+  auto impl = std::make_unique<detail::ForestModel>();
   try {
     cv::FileStorage fs(bytes, cv::FileStorage::READ | cv::FileStorage::MEMORY);
     const cv::FileNode node = fs["forest"];

@@ -72,7 +72,7 @@ double crossValidateScaled(const cv::Mat& scaled, const std::vector<int>& labels
       p.classWeights.clear();
       for (int g : toGlobal) p.classWeights.push_back(params.classWeights[static_cast<std::size_t>(g)]);
     }
-    const auto impl = SvmClassifier::Impl::train(rowsOf(scaled, trainRows), trainLabels, localK, p);
+    const auto impl = detail::SvmModel::train(rowsOf(scaled, trainRows), trainLabels, localK, p);
     const cv::Mat s = impl.scores(rowsOf(scaled, testRows));
     for (std::size_t i = 0; i < testRows.size(); ++i) {
       const float* row = s.ptr<float>(static_cast<int>(i));
@@ -88,7 +88,7 @@ struct Prepared {
   std::vector<int> fold;
 };
 
-Prepared prepare(const Dataset& data, const SvmParams& params, int folds, std::uint64_t seed) {
+Prepared prepare(const TrainingSet& data, const SvmParams& params, int folds, std::uint64_t seed) {
   data.validate("dataset", true);
   FeatureScaler scaler;
   scaler.fit(data.features, data.featureNames, params.nanPolicy);
@@ -144,7 +144,7 @@ std::vector<int> stratifiedFolds(const std::vector<int>& labels, int classCount,
   return fold;
 }
 
-double crossValidate(const Dataset& data, const SvmParams& params, int folds, std::uint64_t seed,
+double crossValidate(const TrainingSet& data, const SvmParams& params, int folds, std::uint64_t seed,
                      CvMetric metric) {
   params.validate(data.classCount());
   const Prepared prep = prepare(data, params, folds, seed);
@@ -152,7 +152,7 @@ double crossValidate(const Dataset& data, const SvmParams& params, int folds, st
                              metric);
 }
 
-GridSearchResult gridSearchSvm(const Dataset& data, const SvmParams& base,
+GridSearchResult gridSearchSvm(const TrainingSet& data, const SvmParams& base,
                                const GridSearchParams& params) {
   params.validate();
   base.validate(data.classCount());

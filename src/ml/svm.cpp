@@ -110,13 +110,13 @@ void SvmParams::validate(int classCount) const {
                                         std::to_string(classWeights.size()));
 }
 
-// ---- Impl ----------------------------------------------------------------------------------
+// ---- detail::SvmModel ---------------------------------------------------------------------
 
-SvmClassifier::Impl SvmClassifier::Impl::train(const cv::Mat& scaled, const std::vector<int>& labels,
+detail::SvmModel detail::SvmModel::train(const cv::Mat& scaled, const std::vector<int>& labels,
                                                int classCount, const SvmParams& params) {
   params.validate(classCount);
   const int D = scaled.cols;
-  Impl impl;
+  detail::SvmModel impl;
   impl.classCount = classCount;
   impl.gamma = params.gamma > 0 ? params.gamma : 1.0 / D;
   impl.probability = params.probability;
@@ -171,13 +171,13 @@ SvmClassifier::Impl SvmClassifier::Impl::train(const cv::Mat& scaled, const std:
   return impl;
 }
 
-ScoreKind SvmClassifier::Impl::scoreKind() const noexcept {
+ScoreKind detail::SvmModel::scoreKind() const noexcept {
   if (probability) return ScoreKind::Probability;
   if (strategy == MultiClassStrategy::OneVsAll || classCount == 2) return ScoreKind::DecisionValue;
   return ScoreKind::VoteFraction;
 }
 
-cv::Mat SvmClassifier::Impl::scores(const cv::Mat& scaled) const {
+cv::Mat detail::SvmModel::scores(const cv::Mat& scaled) const {
   const int K = classCount;
   cv::Mat out(scaled.rows, K, CV_32F);
   int maxL = 0, maxP = 1;
@@ -265,7 +265,7 @@ ScoreKind SvmClassifier::scoreKind() const {
 }
 
 void SvmClassifier::fit(const cv::Mat& scaled, const std::vector<int>& labels, int classCount) {
-  impl_ = std::make_unique<Impl>(Impl::train(scaled, labels, classCount, params_));
+  impl_ = std::make_unique<detail::SvmModel>(detail::SvmModel::train(scaled, labels, classCount, params_));
 }
 
 cv::Mat SvmClassifier::scores(const cv::Mat& scaled) const {
@@ -334,7 +334,7 @@ void SvmClassifier::restore(const json& j, const std::string& bytes, const std::
   if (sections.size() != expected)
     throw Error(subject, "sidecar lists " + std::to_string(sections.size()) + " SVM sections, expected " +
                              std::to_string(expected));
-  auto impl = std::make_unique<Impl>();
+  auto impl = std::make_unique<detail::SvmModel>();
   impl->classCount = K;
   impl->strategy = expected == 1 ? MultiClassStrategy::OneVsOne : MultiClassStrategy::OneVsAll;
   impl->probability = p.probability;

@@ -11,7 +11,7 @@
 
 namespace sylva::ml {
 
-struct SvmClassifier::Impl {
+struct detail::SvmModel {
   MultiClassStrategy strategy = MultiClassStrategy::OneVsOne;  // as trained (K = 2: OneVsOne)
   int classCount = 0;
   double gamma = 0;
@@ -19,7 +19,7 @@ struct SvmClassifier::Impl {
   std::vector<detail::SvmMachine> machines;  // 1 (OneVsOne / binary) or K (OneVsAll)
 
   // Trains on scaled N x D CV_64F data; every class in [0, K) has samples.
-  static Impl train(const cv::Mat& scaled, const std::vector<int>& labels, int classCount,
+  static SvmModel train(const cv::Mat& scaled, const std::vector<int>& labels, int classCount,
                     const SvmParams& params);
   // N x K CV_32F scores (see svm.hpp for their meaning).
   cv::Mat scores(const cv::Mat& scaled) const;

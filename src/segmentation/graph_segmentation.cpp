@@ -106,7 +106,7 @@ struct KeyedEdge {
 
 }  // namespace
 
-struct Workspace::Impl {
+struct detail::WorkspaceBuffers {
   std::vector<cv::Mat> input;     // unsmoothed float planes, full size (for the region means)
   cv::Mat inputValid;             // full-size validity (CV_8U 0/1), empty = all valid
   std::vector<cv::Mat> reduced;   // pyramid-reduced (unsmoothed) planes; = input without pyramid
@@ -123,7 +123,7 @@ struct Workspace::Impl {
   std::vector<cv::Mat> split;
 };
 
-Workspace::Workspace() : impl_(std::make_unique<Impl>()) {}
+Workspace::Workspace() : buffers_(std::make_unique<detail::WorkspaceBuffers>()) {}
 Workspace::~Workspace() = default;
 Workspace::Workspace(Workspace&&) noexcept = default;
 Workspace& Workspace::operator=(Workspace&&) noexcept = default;
@@ -382,7 +382,7 @@ constexpr std::uint32_t kDigitMask = (1u << kDigitBits) - 1u;
 
 // Segments the working-level planes; writes dense raster-ordered labels (-1 invalid) into `labels`
 // and returns the region count.
-int segmentGrid(Workspace::Impl& ws, const GridParams& gp, double k, int minSize, cv::Mat& labels) {
+int segmentGrid(detail::WorkspaceBuffers& ws, const GridParams& gp, double k, int minSize, cv::Mat& labels) {
   const int w = ws.planes[0].cols, h = ws.planes[0].rows;
   const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
   const int dirs = gp.connectivity == 8 ? 4 : 2;
@@ -594,7 +594,7 @@ Segmentation finish(cv::Mat labels, int count, const std::vector<cv::Mat>& input
 }
 
 // The common path once ws.input / ws.inputValid hold the full-size planes.
-Segmentation run(Workspace::Impl& ws, const GridParams& gp) {
+Segmentation run(detail::WorkspaceBuffers& ws, const GridParams& gp) {
   const cv::Size full = ws.input[0].size();
   if (full.area() > kMaxPixels)
     throw Error("image", "too large for graph segmentation (" + std::to_string(full.area()) +
@@ -626,7 +626,7 @@ Segmentation run(Workspace::Impl& ws, const GridParams& gp) {
 
 // Fills ws.input (float planes) and ws.inputValid from a Mat + optional mask; non-finite values
 // become invalid.
-void loadInput(Workspace::Impl& ws, const cv::Mat& image, const cv::Mat& valid) {
+void loadInput(detail::WorkspaceBuffers& ws, const cv::Mat& image, const cv::Mat& valid) {
   if (image.empty()) throw Error("image", "empty image");
   if (image.channels() < 1 || image.channels() > 4)
     throw Error("image", "expected 1..4 channels, found " + std::to_string(image.channels()));
@@ -662,7 +662,7 @@ void loadInput(Workspace::Impl& ws, const cv::Mat& image, const cv::Mat& valid) 
 Segmentation runWith(Workspace* workspace, const GridParams& gp, const cv::Mat& image,
                      const cv::Mat& valid) {
   Workspace local;
-  Workspace::Impl& ws = workspace ? workspace->impl() : local.impl();
+  detail::WorkspaceBuffers& ws = workspace ? workspace->buffers() : local.buffers();
   loadInput(ws, image, valid);
   return run(ws, gp);
 }

@@ -8,6 +8,7 @@
 
 #include "index_kernels.hpp"
 #include "sylva/core/error.hpp"
+#include "sylva/core/text.hpp"
 
 namespace sylva::spectral {
 
@@ -94,7 +95,7 @@ std::string_view indexName(IndexKind kind) noexcept {
 std::optional<IndexKind> parseIndex(std::string_view name) noexcept {
   std::string s;
   for (char c : name)
-    if (c != '_' && c != '-') s += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    if (c != '_' && c != '-') s += toLowerAscii(c);
   for (const auto& e : kIndexNames)
     if (e.name == s) return e.kind;
   return std::nullopt;

@@ -2,21 +2,13 @@
 #include "sylva/terrain/cloud_model.hpp"
 
 #include <algorithm>
-#include <fstream>
 #include <random>
-#include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "sylva/core/error.hpp"
 
 namespace sylva::terrain {
-
-double CloudClassification::totalMs() const {
-  double t = 0;
-  for (const auto& s : stageMs) t += s.second;
-  return t;
-}
 
 std::vector<int> drawTrainingRows(const std::vector<int>& classOfPoint, int classCount,
                                   std::size_t maxPerClass, std::uint64_t seed) {
@@ -42,77 +34,37 @@ std::vector<int> drawTrainingRows(const std::vector<int>& classOfPoint, int clas
   return rows;
 }
 
-std::vector<int> classesOfLabels(const std::vector<std::uint32_t>& labels, const io::LabelGrouping& grouping,
+std::vector<int> classesOfLabels(const std::vector<std::uint32_t>& labels, const LabelGrouping& grouping,
                                  const std::string& subject) {
   std::vector<int> out(labels.size());
   for (std::size_t i = 0; i < labels.size(); ++i) {
     const int c = grouping.classOf(labels[i]);
-    if (c == io::LabelGrouping::kUnmapped)
+    if (c == LabelGrouping::kUnmapped)
       throw Error(subject, "label id " + std::to_string(labels[i]) + " is not in grouping " + grouping.name);
     out[i] = c < 0 ? -1 : c;
   }
   return out;
 }
 
-nlohmann::json groupingToJson(const io::LabelGrouping& g) {
-  nlohmann::json classes = nlohmann::json::array();
-  for (const auto& c : g.classes)
-    classes.push_back({{"name", c.name}, {"color", {c.colorBgr[0], c.colorBgr[1], c.colorBgr[2]}}});
-  nlohmann::json map = nlohmann::json::object();
-  for (const auto& [id, cls] : g.map) map[std::to_string(id)] = cls;
-  return {{"name", g.name}, {"source", g.source}, {"classes", classes}, {"map", map}};
-}
-
-io::LabelGrouping groupingFromJson(const nlohmann::json& j, const std::string& subject) {
-  io::LabelGrouping g;
-  try {
-    g.name = j.at("name").get<std::string>();
-    g.source = j.at("source").get<std::string>();
-    for (const auto& c : j.at("classes")) {
-      const auto col = c.at("color").get<std::vector<int>>();
-      if (col.size() != 3) throw Error(subject, "grouping colour needs 3 entries");
-      for (int v : col)
-        if (v < 0 || v > 255) throw Error(subject, "grouping colour out of 0..255");
-      g.classes.push_back({c.at("name").get<std::string>(),
-                           cv::Vec3b(static_cast<uchar>(col[0]), static_cast<uchar>(col[1]), static_cast<uchar>(col[2]))});
-    }
-    const int k = static_cast<int>(g.classes.size());
-    for (const auto& [id, cls] : j.at("map").items()) {
-      const int v = cls.get<int>();
-      if (v < -1 || v >= k) throw Error(subject, "grouping map entry " + id + " out of range");
-      g.map[static_cast<std::uint32_t>(std::stoul(id))] = v;
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(subject, std::string("malformed grouping: ") + e.what());
-  } catch (const std::logic_error& e) {
-    throw Error(subject, std::string("malformed grouping id: ") + e.what());
-  }
+LabelGrouping readModelGrouping(const nlohmann::json& document, const std::string& subject) {
+  if (!document.contains("grouping")) throw Error(subject, "model has no \"grouping\"");
+  LabelGrouping g = LabelGrouping::fromJson(document.at("grouping"), subject);
   if (g.classes.size() < 2) throw Error(subject, "grouping needs at least 2 classes");
   return g;
 }
 
-nlohmann::json readCloudModelDocument(const std::filesystem::path& path, const std::string& method) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path.string(), "cannot open model file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ss.str());
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(path.string(), std::string("not a JSON model file: ") + e.what());
-  }
+void checkCloudModelDocument(const nlohmann::json& j, const std::string& method, const std::string& subject) {
   if (!j.is_object() || j.value("format", std::string()) != kCloudModelFormat)
-    throw Error(path.string(), std::string("not a sylva cloud model (\"format\" must be \"") + kCloudModelFormat + "\")");
-  if (j.value("version", 0) != 1) throw Error(path.string(), "unsupported model version");
+    throw Error(subject, std::string("not a sylva cloud model (\"format\" must be \"") + kCloudModelFormat + "\")");
+  if (j.value("version", 0) != 1) throw Error(subject, "unsupported model version");
   const std::string m = j.value("method", std::string());
   if (!method.empty() && m != method)
-    throw Error(path.string(), "model method is '" + m + "', expected '" + method + "'");
-  return j;
+    throw Error(subject, "model method is '" + m + "', expected '" + method + "'");
 }
 
-std::string cloudModelMethod(const std::filesystem::path& path) {
-  return readCloudModelDocument(path, "").value("method", std::string());
+std::string cloudModelMethod(const nlohmann::json& document, const std::string& subject) {
+  checkCloudModelDocument(document, "", subject);
+  return document.value("method", std::string());
 }
 
 namespace {

@@ -13,7 +13,6 @@
 
 #include "sylva/core/error.hpp"
 #include "sylva/features/geometry.hpp"
-#include "sylva/io/atomic_write.hpp"
 #include "sylva/terrain/structure_features.hpp"
 
 namespace sylva::terrain {
@@ -100,10 +99,20 @@ GaussianMixture3 fitMixture(const cv::Mat& samples, int maxComponents, std::uint
 
 }  // namespace
 
+const ParamTable<LalondeParams>& LalondeParams::table() {
+  using P = LalondeParams;
+  static const ParamTable<P> t =
+      ParamTable<P>()
+          .real("supportRadius", &P::supportRadius, Bounds::above(0), "support sphere of the saliencies (m)")
+          .integer("maxComponents", &P::maxComponents, Bounds::between(1, 20), "largest GMM order tried per class (BIC picks)")
+          .integer("maxSamplesPerClass", &P::maxSamplesPerClass, Bounds::atLeast(30), "training points per class")
+          .flag("usePriors", &P::usePriors, "Bayes rule with the training class frequencies (else uniform)")
+          .integer("seed", &P::seed, Bounds::any(), "training-sample draw and EM seed");
+  return t;
+}
+
 void LalondeParams::validate() const {
-  features::LalondeSupport{supportRadius}.validate();
-  if (maxComponents < 1 || maxComponents > 20) throw Error("lalonde.maxComponents", "must be in 1..20");
-  if (maxSamplesPerClass < 30) throw Error("lalonde.maxSamplesPerClass", "must be >= 30");
+  table().validate(*this, "lalonde");
 }
 
 void GaussianMixture3::prepare(const std::string& subject) {
@@ -139,7 +148,7 @@ double GaussianMixture3::logLikelihood(const Eigen::Vector3d& x) const {
 
 LalondeClassifier::LalondeClassifier(LalondeParams params) : params_(params) { params_.validate(); }
 
-void LalondeClassifier::train(const std::vector<PointCloud>& clouds, const io::LabelGrouping& grouping,
+void LalondeClassifier::train(const std::vector<PointCloud>& clouds, const LabelGrouping& grouping,
                               const ProgressFn& progress) {
   if (clouds.empty()) throw Error("lalonde classifier", "no training clouds");
   const int k = static_cast<int>(grouping.classes.size());
@@ -207,7 +216,7 @@ CloudClassification LalondeClassifier::classify(const PointCloud& cloud) const {
   CloudClassification out;
   auto t0 = Clock::now();
   const Saliencies s = computeSaliencies(cloud, params_.supportRadius);
-  out.stageMs.emplace_back("saliencies", std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  out.timings.record("saliencies", millisecondsSince(t0));
   t0 = Clock::now();
   out.classOfPoint.assign(cloud.size(), kUnclassified);
   const int k = static_cast<int>(mixtures_.size());
@@ -232,7 +241,7 @@ CloudClassification LalondeClassifier::classify(const PointCloud& cloud) const {
       out.classOfPoint[u] = best;
     }
   });
-  out.stageMs.emplace_back("classify", std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  out.timings.record("classify", millisecondsSince(t0));
   for (const auto& c : grouping_.classes) {
     out.classNames.push_back(c.name);
     out.classColors.push_back(c.colorBgr);
@@ -240,7 +249,7 @@ CloudClassification LalondeClassifier::classify(const PointCloud& cloud) const {
   return out;
 }
 
-void LalondeClassifier::save(const std::filesystem::path& path) const {
+ModelFiles LalondeClassifier::toModelFiles(const std::string& /*documentName: no companions*/) const {
   if (!trained()) throw Error("lalonde classifier", "not trained");
   nlohmann::json mix = nlohmann::json::array();
   for (const auto& g : mixtures_) {
@@ -265,13 +274,12 @@ void LalondeClassifier::save(const std::filesystem::path& path) const {
                       {"log_priors", logPriors_},
                       {"isolated_class", isolatedClass_},
                       {"mixtures", mix},
-                      {"grouping", groupingToJson(grouping_)}};
-  io::writeJsonAtomic(path, j);
+                      {"grouping", grouping_.toJson()}};
+  return ModelFiles{std::move(j), {}};
 }
 
-LalondeClassifier LalondeClassifier::load(const std::filesystem::path& path) {
-  const nlohmann::json j = readCloudModelDocument(path, "lalonde");
-  const std::string subject = path.string();
+LalondeClassifier LalondeClassifier::fromModelFiles(const nlohmann::json& j, const std::string& subject) {
+  checkCloudModelDocument(j, "lalonde", subject);
   LalondeParams p;
   LalondeClassifier lc;
   try {
@@ -282,7 +290,7 @@ LalondeClassifier LalondeClassifier::load(const std::filesystem::path& path) {
     p.seed = j.at("seed").get<std::uint64_t>();
     p.validate();
     lc = LalondeClassifier(p);
-    lc.grouping_ = groupingFromJson(j.at("grouping"), subject);
+    lc.grouping_ = readModelGrouping(j, subject);
     lc.logPriors_ = j.at("log_priors").get<std::vector<double>>();
     lc.isolatedClass_ = j.at("isolated_class").get<int>();
     for (const auto& comps : j.at("mixtures")) {

@@ -9,22 +9,11 @@
 #include <nlohmann/json.hpp>
 
 #include "sylva/core/error.hpp"
-#include "sylva/io/atomic_write.hpp"
 
 namespace sylva::terrain {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-std::vector<std::pair<std::string, double>> featureStages(const StageTimes& t) {
-  return {{"prepare", t.prepare},          {"eigen_multiscale", t.eigen}, {"segmentation", t.segmentation},
-          {"conditional", t.conditional},  {"ground", t.ground},          {"segment_stats", t.segmentStats},
-          {"context", t.context},          {"ndvier", t.ndvier}};
-}
-
-std::filesystem::path classifierPath(const std::filesystem::path& path) {
-  return std::filesystem::path(path.string() + ".classifier");
-}
 
 // scores (one row per entry of `rows`, the input index of each row) blended with the mean score
 // of the row's segment: (1 - f) * own + f * mean. Sums in double, serial: deterministic.
@@ -58,16 +47,36 @@ const char* toString(StructureLearner learner) noexcept {
 StructureLearner parseStructureLearner(const std::string& text) {
   if (text == "svm") return StructureLearner::Svm;
   if (text == "forest") return StructureLearner::Forest;
-  throw Error("--classifier", "expected svm or forest, got '" + text + "'");
+  throw Error("structure.learner", "expected svm or forest, got '" + text + "'");
+}
+
+const ParamTable<StructureClassifierParams>& StructureClassifierParams::table() {
+  using P = StructureClassifierParams;
+  static const ParamTable<P> t =
+      ParamTable<P>()
+          .nested("features", &P::features, StructureFeatureParams::table())
+          .choice("learner", &P::learner, {{"forest", StructureLearner::Forest}, {"svm", StructureLearner::Svm}},
+                  "per-point classifier (random forest or RBF SVM, §8.2.3)")
+          .integer("maxSamplesPerClass", &P::maxSamplesPerClass, Bounds::atLeast(0),
+                   "training points per class (0 = the learner's default: forest 10000, SVM 4000)")
+          .real("segmentFusion", &P::segmentFusion, Bounds::between(0, 1),
+                "weight of the segment's mean score in each point's score (0 = per-point decisions)")
+          .flag("tuneDecision", &P::tuneDecision, "tune per-class score scales by leave-one-cloud-out")
+          .real("tunePrecisionKeep", &P::tunePrecisionKeep, Bounds::between(0, 1),
+                "tuning keeps every class's precision >= this x its untuned precision")
+          .integer("seed", &P::seed, Bounds::any(), "training-sample draw and learner seed");
+  return t;
 }
 
 void StructureClassifierParams::validate() const {
-  features.validate();
-  svm.validate();
-  forest.validate();
-  if (!(segmentFusion >= 0 && segmentFusion <= 1)) throw Error("structure.segmentFusion", "must be in [0, 1]");
-  if (!(tunePrecisionKeep >= 0 && tunePrecisionKeep <= 1))
-    throw Error("structure.tunePrecisionKeep", "must be in [0, 1]");
+  table().validate(*this, "structure");
+  // The learners' own parameters (ml) name their fields "svm.C", "forest.trees": nest them.
+  try {
+    svm.validate();
+    forest.validate();
+  } catch (const Error& e) {
+    throw Error("structure." + e.subject(), e.problem());
+  }
 }
 
 std::size_t StructureClassifierParams::samplesPerClass() const {
@@ -87,7 +96,7 @@ const ml::Classifier& StructureClassifier::model() const {
   return *model_;
 }
 
-void StructureClassifier::train(const std::vector<PointCloud>& clouds, const io::LabelGrouping& grouping,
+void StructureClassifier::train(const std::vector<PointCloud>& clouds, const LabelGrouping& grouping,
                                 const ProgressFn& progress) {
   if (clouds.empty()) throw Error("structure classifier", "no training clouds");
   std::vector<StructureFeatures> feats;
@@ -117,9 +126,9 @@ namespace {
 
 // The training set: per cloud at most samplesPerClass() points per class (seed + cloud index),
 // then the union capped again with the seed. `use` selects the clouds (cross-validation folds).
-ml::Dataset drawDataset(const StructureClassifierParams& params, const std::vector<const StructureFeatures*>& features,
+ml::TrainingSet drawDataset(const StructureClassifierParams& params, const std::vector<const StructureFeatures*>& features,
                         const std::vector<std::vector<int>>& classes, const std::vector<std::size_t>& use,
-                        const io::LabelGrouping& grouping, const std::vector<std::string>& names) {
+                        const LabelGrouping& grouping, const std::vector<std::string>& names) {
   const int k = static_cast<int>(grouping.classes.size());
   const int dims = static_cast<int>(names.size());
   cv::Mat pooled(0, dims, CV_32F);
@@ -134,7 +143,7 @@ ml::Dataset drawDataset(const StructureClassifierParams& params, const std::vect
     }
   }
   const std::vector<int> keep = drawTrainingRows(pooledLabels, k, params.samplesPerClass(), params.seed);
-  ml::Dataset data;
+  ml::TrainingSet data;
   data.features = cv::Mat(static_cast<int>(keep.size()), dims, CV_32F);
   data.labels.resize(keep.size());
   for (std::size_t i = 0; i < keep.size(); ++i) {
@@ -155,7 +164,7 @@ std::unique_ptr<ml::Classifier> makeLearner(const StructureClassifierParams& par
 
 void StructureClassifier::trainFeatures(const std::vector<const StructureFeatures*>& features,
                                         const std::vector<const std::vector<std::uint32_t>*>& labels,
-                                        const io::LabelGrouping& grouping, const ProgressFn& progress) {
+                                        const LabelGrouping& grouping, const ProgressFn& progress) {
   if (features.empty() || features.size() != labels.size())
     throw Error("structure classifier", "need one label vector per feature set (and at least one)");
   const int k = static_cast<int>(grouping.classes.size());
@@ -173,7 +182,7 @@ void StructureClassifier::trainFeatures(const std::vector<const StructureFeature
   }
   if (params_.tuneDecision && features.size() < 2)
     throw Error("structure.tuneDecision", "needs at least two training clouds (leave-one-cloud-out)");
-  ml::Dataset data = drawDataset(params_, features, classes, all, grouping, names);
+  ml::TrainingSet data = drawDataset(params_, features, classes, all, grouping, names);
   std::unique_ptr<ml::Classifier> model = makeLearner(params_);
   // A class absent from the data (RELLIS 000104 has no pole / log points) is fine for the forest
   // (it is then never predicted, and said so); the SVM needs every class.
@@ -204,7 +213,7 @@ void StructureClassifier::trainFeatures(const std::vector<const StructureFeature
       std::vector<std::size_t> use;
       for (std::size_t c : all)
         if (c != held) use.push_back(c);
-      ml::Dataset fold = drawDataset(params_, features, classes, use, grouping, names);
+      ml::TrainingSet fold = drawDataset(params_, features, classes, use, grouping, names);
       std::unique_ptr<ml::Classifier> m = makeLearner(params_);
       m->train(fold);
       std::vector<int> rows;
@@ -289,7 +298,7 @@ CloudClassification StructureClassifier::classifyFeatures(const StructureFeature
   if (f.names != structureFeatureNames(params_.features))
     throw Error("structure classifier", "features were computed with other parameters than the model's");
   CloudClassification out;
-  out.stageMs = featureStages(f.times);
+  out.timings = f.times;
   const auto t0 = Clock::now();
   const std::size_t n = f.usable.size();
   std::vector<int> rows;
@@ -298,7 +307,7 @@ CloudClassification StructureClassifier::classifyFeatures(const StructureFeature
   if (!rows.empty()) pred = m.decide(scores);
   out.classOfPoint.assign(n, kUnclassified);
   for (std::size_t r = 0; r < rows.size(); ++r) out.classOfPoint[static_cast<std::size_t>(rows[r])] = pred[r];
-  out.stageMs.emplace_back("classify", std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  out.timings.record("classify", millisecondsSince(t0));
   for (const auto& c : grouping_.classes) {
     out.classNames.push_back(c.name);
     out.classColors.push_back(c.colorBgr);
@@ -306,22 +315,22 @@ CloudClassification StructureClassifier::classifyFeatures(const StructureFeature
   return out;
 }
 
-void StructureClassifier::save(const std::filesystem::path& path) const {
+ModelFiles StructureClassifier::toModelFiles(const std::string& documentName) const {
   const ml::Classifier& m = model();
-  const std::filesystem::path cp = classifierPath(path);
-  m.save(cp);
+  const std::string classifierFile = documentName + ".classifier";
+  ml::Classifier::Files learner = m.toFiles(classifierFile);
   nlohmann::json j = {{"format", kCloudModelFormat},
                       {"version", 1},
                       {"method", "structure"},
                       {"learner", toString(params_.learner)},
-                      {"classifier_file", cp.filename().string()},
+                      {"classifier_file", classifierFile},
                       {"features", params_.features.toJson()},
                       {"feature_names", structureFeatureNames(params_.features)},
                       {"training_samples", trainingSamples_},
                       {"max_samples_per_class", params_.samplesPerClass()},
                       {"seed", params_.seed},
                       {"segment_fusion", params_.segmentFusion},
-                      {"grouping", groupingToJson(grouping_)}};
+                      {"grouping", grouping_.toJson()}};
   // The scales themselves live in the classifier's decision rule (its sidecar); this records how
   // they were learned.
   if (tuning_.tuned)
@@ -330,18 +339,23 @@ void StructureClassifier::save(const std::filesystem::path& path) const {
                             {"cv_balanced_accuracy_before", tuning_.balancedBefore},
                             {"cv_balanced_accuracy_after", tuning_.balancedAfter},
                             {"scale", tuning_.scale}};
-  io::writeJsonAtomic(path, j);
+  ModelFiles files;
+  files.document = std::move(j);
+  files.companions.emplace_back(classifierFile, std::move(learner.model));
+  files.companions.emplace_back(classifierFile + ".json", std::move(learner.sidecar));
+  return files;
 }
 
-StructureClassifier StructureClassifier::load(const std::filesystem::path& path) {
-  const nlohmann::json j = readCloudModelDocument(path, "structure");
+StructureClassifier StructureClassifier::fromModelFiles(const nlohmann::json& j, const CompanionReader& readCompanion,
+                                                        const std::string& subject) {
+  checkCloudModelDocument(j, "structure", subject);
   StructureClassifierParams p;
   std::string classifierFile;
   std::vector<std::string> names;
   DecisionTuning tuning;
   try {
     p.learner = parseStructureLearner(j.at("learner").get<std::string>());
-    p.features = StructureFeatureParams::fromJson(j.at("features"), path.string());
+    p.features = StructureFeatureParams::fromJson(j.at("features"), subject);
     classifierFile = j.at("classifier_file").get<std::string>();
     names = j.at("feature_names").get<std::vector<std::string>>();
     p.seed = j.at("seed").get<std::uint64_t>();
@@ -356,19 +370,23 @@ StructureClassifier StructureClassifier::load(const std::filesystem::path& path)
       tuning.scale = t.at("scale").get<std::vector<double>>();
     }
   } catch (const nlohmann::json::exception& e) {
-    throw Error(path.string(), std::string("malformed structure model: ") + e.what());
+    throw Error(subject, std::string("malformed structure model: ") + e.what());
   }
   if (names != structureFeatureNames(p.features))
-    throw Error(path.string(), "feature_names do not match the feature parameters");
+    throw Error(subject, "feature_names do not match the feature parameters");
+  if (classifierFile.empty() || classifierFile.find_first_of("/\\") != std::string::npos)
+    throw Error(subject, "classifier_file must be a plain file name beside the model");
   StructureClassifier sc(p);
-  sc.grouping_ = groupingFromJson(j.at("grouping"), path.string());
+  sc.grouping_ = readModelGrouping(j, subject);
   sc.trainingSamples_ = j.value("training_samples", std::size_t{0});
   sc.tuning_ = tuning;
-  sc.model_ = ml::loadClassifier(path.parent_path() / classifierFile);
+  const std::string learnerModel = readCompanion(classifierFile);
+  const std::string learnerSidecar = readCompanion(classifierFile + ".json");
+  sc.model_ = ml::loadClassifierFromBytes(learnerSidecar, learnerModel, classifierFile);
   if (sc.model_->featureNames() != names)
-    throw Error(path.string(), "the classifier file's features differ from the model's");
+    throw Error(subject, "the classifier file's features differ from the model's");
   if (sc.model_->classCount() != static_cast<int>(sc.grouping_.classes.size()))
-    throw Error(path.string(), "the classifier file's classes differ from the grouping's");
+    throw Error(subject, "the classifier file's classes differ from the grouping's");
   return sc;
 }
 

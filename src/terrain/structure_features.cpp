@@ -7,7 +7,6 @@
 #include <limits>
 #include <unordered_map>
 
-#include <nanoflann.hpp>
 #include <nlohmann/json.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -16,6 +15,7 @@
 #include "sylva/features/geometry.hpp"
 #include "sylva/features/geometry_region.hpp"
 #include "sylva/segmentation/graph_segmentation.hpp"
+#include "sylva/segmentation/knn_graph.hpp"
 #include "structure_features_detail.hpp"
 
 namespace sylva::terrain {
@@ -24,31 +24,11 @@ namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 using Clock = std::chrono::steady_clock;
 
-double msSince(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
-
 std::string radiusTag(float r) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%g", static_cast<double>(r));
   return buf;
 }
-
-struct CompactCloud {
-  const std::vector<float>* x;
-  const std::vector<float>* y;
-  const std::vector<float>* z;
-  std::size_t kdtree_get_point_count() const { return x->size(); }
-  float kdtree_get_pt(std::size_t i, std::size_t dim) const {
-    return dim == 0 ? (*x)[i] : (dim == 1 ? (*y)[i] : (*z)[i]);
-  }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CompactCloud>,
-                                                   CompactCloud, 3, std::uint32_t>;
 
 // k-NN graph segmentation of an unorganised cloud (every point usable).
 std::vector<std::int32_t> segmentKnnGraph(const PointCloud& c, const features::EigenFeatureSet& f,
@@ -56,39 +36,16 @@ std::vector<std::int32_t> segmentKnnGraph(const PointCloud& c, const features::E
   const std::size_t n = c.size();
   count = 0;
   if (n == 0) return {};
-  CompactCloud pts{&c.x, &c.y, &c.z};
-  KdTree tree(3, pts, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-  tree.buildIndex();
-  const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(p.knn) + 1, n);
-  std::vector<segmentation::Edge> edges(n * (kk - 1));
-  std::vector<std::uint8_t> used(edges.size(), 0);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 512), [&](const auto& range) {
-    std::vector<std::uint32_t> idx(kk);
-    std::vector<float> d2(kk);
-    for (std::size_t i = range.begin(); i != range.end(); ++i) {
-      const float q[3] = {c.x[i], c.y[i], c.z[i]};
-      const std::size_t found = tree.knnSearch(q, kk, idx.data(), d2.data());
-      std::size_t slot = i * (kk - 1);
-      for (std::size_t a = 0; a < found && slot < (i + 1) * (kk - 1); ++a) {
-        const std::uint32_t j = idx[a];
-        if (j == i) continue;
-        // Feature difference: NaN features (too few neighbours) count as maximally different.
-        const auto diff = [&](const std::vector<float>& v) {
-          const float d = std::fabs(v[i] - v[j]);
-          return std::isfinite(d) ? d : 1.0f;
-        };
-        const float fd = (diff(f.linearity) + diff(f.planarity) + diff(f.scattering) + diff(f.verticality)) / 4.0f;
-        edges[slot] = {static_cast<int>(std::min<std::size_t>(i, j)), static_cast<int>(std::max<std::size_t>(i, j)),
-                       std::sqrt(d2[a]) + static_cast<float>(p.featureWeight) * fd};
-        used[slot] = 1;
-        ++slot;
-      }
-    }
-  });
-  std::vector<segmentation::Edge> kept;
-  kept.reserve(edges.size());
-  for (std::size_t e = 0; e < edges.size(); ++e)
-    if (used[e]) kept.push_back(edges[e]);
+  // Feature difference: NaN features (too few neighbours) count as maximally different.
+  const auto weight = [&](std::uint32_t i, std::uint32_t j, float distance) {
+    const auto diff = [&](const std::vector<float>& v) {
+      const float d = std::fabs(v[i] - v[j]);
+      return std::isfinite(d) ? d : 1.0f;
+    };
+    const float fd = (diff(f.linearity) + diff(f.planarity) + diff(f.scattering) + diff(f.verticality)) / 4.0f;
+    return distance + static_cast<float>(p.featureWeight) * fd;
+  };
+  const std::vector<segmentation::Edge> kept = segmentation::knnGraphEdges(c, p.knn, weight);
   const segmentation::GraphLabels g =
       segmentation::segmentGraph(static_cast<int>(n), kept, segmentation::GraphParams{p.graphK, p.graphMinSize});
   count = g.count;
@@ -337,89 +294,6 @@ std::vector<features::EigenFeatureSet> contextFeatures(const PointCloud& work, f
 
 }  // namespace
 
-void CloudSegmentationParams::validate() const {
-  if (!(rangeK > 0) || !std::isfinite(rangeK)) throw Error("segmentation.rangeK", "must be > 0");
-  if (rangeMinSize < 0) throw Error("segmentation.rangeMinSize", "must be >= 0");
-  if (knn < 1 || knn > 64) throw Error("segmentation.knn", "must be in 1..64");
-  if (!(graphK > 0) || !std::isfinite(graphK)) throw Error("segmentation.graphK", "must be > 0");
-  if (graphMinSize < 0) throw Error("segmentation.graphMinSize", "must be >= 0");
-  if (!(featureWeight >= 0) || !std::isfinite(featureWeight))
-    throw Error("segmentation.featureWeight", "must be finite and >= 0");
-}
-
-void StructureFeatureParams::validate() const {
-  if (radii.empty() || radii.size() > 8) throw Error("features.radii", "need 1..8 radii");
-  for (float r : radii)
-    if (!(r > 0) || !std::isfinite(r)) throw Error("features.radii", "every radius must be > 0");
-  if (minPoints < 3) throw Error("features.minPoints", "must be >= 3");
-  if (!(conditionalRadius > 0) || !std::isfinite(conditionalRadius))
-    throw Error("features.conditionalRadius", "must be > 0");
-  if (!(groundCell > 0) || !std::isfinite(groundCell)) throw Error("features.groundCell", "must be > 0");
-  if (groundWindow < 0 || groundWindow > 50) throw Error("features.groundWindow", "must be in 0..50");
-  if (!(voxelSize >= 0) || !std::isfinite(voxelSize)) throw Error("features.voxelSize", "must be finite and >= 0");
-  if (contextRadii.size() > 8) throw Error("features.contextRadii", "at most 8 radii");
-  for (float r : contextRadii)
-    if (!(r > 0) || !std::isfinite(r)) throw Error("features.contextRadii", "every radius must be > 0");
-  if (!(contextVoxel > 0) || !std::isfinite(contextVoxel)) throw Error("features.contextVoxel", "must be > 0");
-  segmentation.validate();
-  detail::validateGridParams(*this);
-}
-
-nlohmann::json StructureFeatureParams::toJson() const {
-  nlohmann::json j = {{"radii", radii},
-          {"min_points", minPoints},
-          {"conditional_radius", conditionalRadius},
-          {"ground_cell", groundCell},
-          {"ground_window", groundWindow},
-          {"ndvier", ndvier},
-          {"voxel_size", voxelSize},
-          {"context_radii", contextRadii},
-          {"context_voxel", contextVoxel},
-          {"neighbour_counts", neighbourCounts},
-          {"segment_shape", segmentShape},
-          {"height_context", heightContext},
-          {"segmentation",
-           {{"range_k", segmentation.rangeK},
-            {"range_min_size", segmentation.rangeMinSize},
-            {"knn", segmentation.knn},
-            {"graph_k", segmentation.graphK},
-            {"graph_min_size", segmentation.graphMinSize},
-            {"feature_weight", segmentation.featureWeight}}}};
-  detail::gridParamsToJson(*this, j);
-  return j;
-}
-
-StructureFeatureParams StructureFeatureParams::fromJson(const nlohmann::json& j, const std::string& subject) {
-  StructureFeatureParams p;
-  try {
-    p.radii = j.at("radii").get<std::vector<float>>();
-    p.minPoints = j.at("min_points").get<int>();
-    p.conditionalRadius = j.at("conditional_radius").get<float>();
-    p.groundCell = j.at("ground_cell").get<float>();
-    p.groundWindow = j.at("ground_window").get<int>();
-    p.ndvier = j.at("ndvier").get<bool>();
-    // Absent in models written before these options existed: their behaviour then.
-    p.voxelSize = j.value("voxel_size", 0.0f);
-    p.contextRadii = j.value("context_radii", std::vector<float>{});
-    p.contextVoxel = j.value("context_voxel", 0.4f);
-    p.neighbourCounts = j.value("neighbour_counts", true);
-    p.segmentShape = j.value("segment_shape", true);
-    p.heightContext = j.value("height_context", false);
-    const auto& s = j.at("segmentation");
-    p.segmentation.rangeK = s.at("range_k").get<double>();
-    p.segmentation.rangeMinSize = s.at("range_min_size").get<int>();
-    p.segmentation.knn = s.at("knn").get<int>();
-    p.segmentation.graphK = s.at("graph_k").get<double>();
-    p.segmentation.graphMinSize = s.at("graph_min_size").get<int>();
-    p.segmentation.featureWeight = s.at("feature_weight").get<double>();
-    detail::gridParamsFromJson(j, p);
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(subject, std::string("malformed feature parameters: ") + e.what());
-  }
-  p.validate();
-  return p;
-}
-
 std::vector<std::string> structureFeatureNames(const StructureFeatureParams& params) {
   if (params.neighbourhood == StructureNeighbourhood::Grid) return detail::gridStructureFeatureNames(params);
   std::vector<std::string> names;
@@ -514,7 +388,8 @@ StructureFeatures computeStructureFeatures(const PointCloud& cloud, const Struct
   }
   const std::size_t m = work.size();
   std::vector<std::uint8_t> workUsable = organised ? out.usable : std::vector<std::uint8_t>(m, 1);
-  out.times.prepare = msSince(t0);
+  for (const char* stage : kStructureStages) out.times.declare(stage);
+  out.times.record("prepare", millisecondsSince(t0));
 
   t0 = Clock::now();
   features::GeometryOptions go;
@@ -522,14 +397,14 @@ StructureFeatures computeStructureFeatures(const PointCloud& cloud, const Struct
   const std::vector<features::EigenFeatureSet> scales =
       m ? features::computeEigenFeaturesMultiScale(work, params.radii, params.minPoints, go)
         : std::vector<features::EigenFeatureSet>{};
-  out.times.eigen = msSince(t0);
+  out.times.record("eigen_multiscale", millisecondsSince(t0));
 
   t0 = Clock::now();
   std::vector<std::int32_t> seg;
   int segCount = 0;
   if (m) seg = organised ? segmentOrganised(work, params.segmentation, segCount)
                          : segmentKnnGraph(work, scales.front(), params.segmentation, segCount);
-  out.times.segmentation = msSince(t0);
+  out.times.record("segmentation", millisecondsSince(t0));
 
   t0 = Clock::now();
   features::EigenFeatureSet cond;
@@ -539,7 +414,7 @@ StructureFeatures computeStructureFeatures(const PointCloud& cloud, const Struct
     ss.base = features::Radius{params.conditionalRadius, params.minPoints};
     cond = features::computeEigenFeatures(work, ss, go);
   }
-  out.times.conditional = msSince(t0);
+  out.times.record("conditional", millisecondsSince(t0));
 
   t0 = Clock::now();
   const VerticalExtent extent =
@@ -548,11 +423,11 @@ StructureFeatures computeStructureFeatures(const PointCloud& cloud, const Struct
   for (std::size_t w = 0; w < m; ++w)
     if (workUsable[w]) height[w] = work.z[w] - extent.ground[w];
   const ColumnFeatures column = m ? columnFeatures(work, workUsable, height, 0.5f, 0.25f) : ColumnFeatures{};
-  out.times.ground = msSince(t0);
+  out.times.record("ground", millisecondsSince(t0));
 
   t0 = Clock::now();
   const std::vector<SegmentStats> stats = m ? segmentStatistics(work, seg, segCount, height) : std::vector<SegmentStats>{};
-  out.times.segmentStats = msSince(t0);
+  out.times.record("segment_stats", millisecondsSince(t0));
 
   t0 = Clock::now();
   std::vector<std::uint32_t> coarseOf;
@@ -560,13 +435,13 @@ StructureFeatures computeStructureFeatures(const PointCloud& cloud, const Struct
       m && !params.contextRadii.empty()
           ? contextFeatures(work, params.contextVoxel, params.contextRadii, params.minPoints, coarseOf)
           : std::vector<features::EigenFeatureSet>{};
-  out.times.context = msSince(t0);
+  out.times.record("context", millisecondsSince(t0));
 
   features::NdvierResult nd;
   if (params.ndvier && m) {
     t0 = Clock::now();
     nd = features::computeNdvier(work, seg, segCount);
-    out.times.ndvier = msSince(t0);
+    out.times.record("ndvier", millisecondsSince(t0));
   }
 
   t0 = Clock::now();
@@ -632,7 +507,7 @@ StructureFeatures computeStructureFeatures(const PointCloud& cloud, const Struct
       out.segment[static_cast<std::size_t>(i)] = sid;
     }
   });
-  out.times.prepare += msSince(t0);
+  out.times.add("prepare", millisecondsSince(t0));
   return out;
 }
 

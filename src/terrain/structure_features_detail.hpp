@@ -29,10 +29,6 @@ ColumnFeatures columnFeatures(const PointCloud& c, const std::vector<std::uint8_
                               const std::vector<float>& height, float cell, float slab);
 
 // Grid mode (structure_features_grid.cpp).
-void validateGridParams(const StructureFeatureParams& p);
-void gridParamsToJson(const StructureFeatureParams& p, nlohmann::json& j);
-// Reads the grid-mode keys when present (model files written before the mode have none: radius).
-void gridParamsFromJson(const nlohmann::json& j, StructureFeatureParams& p);
 std::vector<std::string> gridStructureFeatureNames(const StructureFeatureParams& p);
 StructureFeatures computeGridStructureFeatures(const PointCloud& cloud, const StructureFeatureParams& p);
 

@@ -47,7 +47,6 @@ namespace {
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 using Clock = std::chrono::steady_clock;
 
-double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 std::string windowTag(const GridWindowSize& w) {
   char buf[32];
@@ -267,33 +266,6 @@ void conditionalFeatures(const PointCloud& c, const std::vector<std::uint8_t>& u
 
 }  // namespace
 
-void validateGridParams(const StructureFeatureParams& p) {
-  if (p.windows.empty() || p.windows.size() > 8) throw Error("features.windows", "need 1..8 windows");
-  for (const auto& w : p.windows)
-    if (w.halfRows < 0 || w.halfCols < 0 || w.halfRows > 32 || w.halfCols > 512 || w.halfRows + w.halfCols == 0)
-      throw Error("features.windows", "half sizes must be in 0..32 (rows) and 0..512 (columns), not both 0");
-  const auto& cw = p.conditionalWindow;
-  if (cw.halfRows < 0 || cw.halfCols < 0 || cw.halfRows > 32 || cw.halfCols > 512 || cw.halfRows + cw.halfCols == 0)
-    throw Error("features.conditionalWindow", "half sizes must be in 0..32 (rows) and 0..512 (columns), not both 0");
-}
-
-void gridParamsToJson(const StructureFeatureParams& p, nlohmann::json& j) {
-  j["neighbourhood"] = toString(p.neighbourhood);
-  nlohmann::json w = nlohmann::json::array();
-  for (const auto& s : p.windows) w.push_back({s.halfRows, s.halfCols});
-  j["windows"] = w;
-  j["conditional_window"] = {p.conditionalWindow.halfRows, p.conditionalWindow.halfCols};
-}
-
-void gridParamsFromJson(const nlohmann::json& j, StructureFeatureParams& p) {
-  if (!j.contains("neighbourhood")) return;  // written before the grid mode existed: radius
-  p.neighbourhood = parseStructureNeighbourhood(j.at("neighbourhood").get<std::string>());
-  p.windows.clear();
-  for (const auto& w : j.at("windows")) p.windows.push_back({w.at(0).get<int>(), w.at(1).get<int>()});
-  const auto& cw = j.at("conditional_window");
-  p.conditionalWindow = {cw.at(0).get<int>(), cw.at(1).get<int>()};
-}
-
 std::vector<std::string> gridStructureFeatureNames(const StructureFeatureParams& p) {
   std::vector<std::string> names;
   for (const auto& w : p.windows) {
@@ -335,36 +307,37 @@ StructureFeatures computeGridStructureFeatures(const PointCloud& cloud, const St
   work.valid = out.usable;
   // Every stage writes its columns straight into the matrix (no per-stage arrays).
   out.matrix.create(static_cast<int>(n), dims, CV_32F);
-  out.times.prepare = msSince(t0);
+  for (const char* stage : kStructureStages) out.times.declare(stage);
+  out.times.record("prepare", millisecondsSince(t0));
 
   t0 = Clock::now();
   windowFeatures(work, out.usable, p.windows, out.matrix);
-  out.times.eigen = msSince(t0);
+  out.times.record("eigen_multiscale", millisecondsSince(t0));
 
   t0 = Clock::now();
   int segCount = 0;
   const std::vector<std::int32_t> seg = segmentOrganised(work, p.segmentation, segCount);
-  out.times.segmentation = msSince(t0);
+  out.times.record("segmentation", millisecondsSince(t0));
 
   const int condCol = 6 * static_cast<int>(p.windows.size());
   t0 = Clock::now();
   conditionalFeatures(work, out.usable, seg, p.conditionalWindow, out.matrix, condCol);
-  out.times.conditional = msSince(t0);
+  out.times.record("conditional", millisecondsSince(t0));
 
   t0 = Clock::now();
   const std::vector<float> height = heightAboveGround(work, out.usable, p.groundCell, p.groundWindow);
   const ColumnFeatures column = columnFeatures(work, out.usable, height, 0.5f, 0.25f);
-  out.times.ground = msSince(t0);
+  out.times.record("ground", millisecondsSince(t0));
 
   t0 = Clock::now();
   const std::vector<SegmentStats> stats = segmentStatistics(work, seg, segCount, height);
-  out.times.segmentStats = msSince(t0);
+  out.times.record("segment_stats", millisecondsSince(t0));
 
   features::NdvierResult nd;
   if (p.ndvier) {
     t0 = Clock::now();
     nd = features::computeNdvier(work, seg, segCount);
-    out.times.ndvier = msSince(t0);
+    out.times.record("ndvier", millisecondsSince(t0));
   }
 
   t0 = Clock::now();
@@ -395,7 +368,7 @@ StructureFeatures computeGridStructureFeatures(const PointCloud& cloud, const St
       }
     }
   });
-  out.times.prepare += msSince(t0);
+  out.times.add("prepare", millisecondsSince(t0));
   return out;
 }
 

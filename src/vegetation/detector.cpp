@@ -11,8 +11,8 @@
 #include <utility>
 
 #include "sylva/core/error.hpp"
+#include "sylva/core/text.hpp"
 #include "sylva/spectral/threshold.hpp"
-#include "../core/text_detail.hpp"
 
 namespace sylva::vegetation {
 namespace {
@@ -302,7 +302,7 @@ std::string detectorSpecSummary() {
 }
 
 std::unique_ptr<Detector> makeDetector(std::string_view spec, const DetectorConfig& config) {
-  const std::string s = detail::toLowerAscii(spec);
+  const std::string s = toLowerAscii(spec);
   if (s.empty()) badSpec(spec, "empty method spec");
   if (s.rfind("index:", 0) == 0) return makeIndexSpec(spec, s.substr(6), config);
   if (s == "seed" || s.rfind("seed@", 0) == 0) return makeSeedSpec(spec, s.substr(4), config);

@@ -35,7 +35,7 @@ double recallOf(const std::vector<int>& truth, const std::vector<int>& pred, int
 }
 
 // A big class 0 and a small, overlapping class 1 ("wires").
-Dataset imbalanced(unsigned seed) {
+TrainingSet imbalanced(unsigned seed) {
   return test::blobs({{0.f, 0.f}, {1.2f, 0.f}}, {2000, 60}, 0.5f, 2, seed);
 }
 
@@ -89,7 +89,7 @@ TEST(DecisionRule, ValidationNamesTheField) {
 TEST(DecisionRule, ThresholdRaisesSmallClassPrecisionForTheSvm) {
   // Up-weighting the small class buys recall at the cost of many false positives; a minimum
   // decision value (margin) for it after training buys the precision back.
-  const Dataset train = imbalanced(41), probe = imbalanced(42);
+  const TrainingSet train = imbalanced(41), probe = imbalanced(42);
   SvmParams p;
   p.C = 1;
   p.gamma = 1;
@@ -108,7 +108,7 @@ TEST(DecisionRule, ThresholdRaisesSmallClassPrecisionForTheSvm) {
 }
 
 TEST(DecisionRule, ThresholdAndBiasRaiseSmallClassPrecisionForTheForest) {
-  const Dataset train = imbalanced(43), probe = imbalanced(44);
+  const TrainingSet train = imbalanced(43), probe = imbalanced(44);
   ForestParams p;
   p.trees = 60;
   p.maxDepth = 6;

@@ -32,21 +32,21 @@ const std::vector<std::vector<float>> kCentres{{0.f, 0.f}, {1.5f, 0.f}, {0.f, 1.
 
 TEST(Forest, SolvesBlobsAndXor) {
   ForestClassifier forest(withTrees(50));
-  const Dataset train = test::blobs({{0.f, 0.f}, {4.f, 0.f}, {0.f, 4.f}}, {100, 100, 100}, 0.5f, 3, 31);
-  const Dataset probe = test::blobs({{0.f, 0.f}, {4.f, 0.f}, {0.f, 4.f}}, {100, 100, 100}, 0.5f, 3, 32);
+  const TrainingSet train = test::blobs({{0.f, 0.f}, {4.f, 0.f}, {0.f, 4.f}}, {100, 100, 100}, 0.5f, 3, 31);
+  const TrainingSet probe = test::blobs({{0.f, 0.f}, {4.f, 0.f}, {0.f, 4.f}}, {100, 100, 100}, 0.5f, 3, 32);
   forest.train(train);
   EXPECT_GT(test::accuracy(probe.labels, forest.predict(probe.features)), 0.98);
   const cv::Mat s = forest.predictScores(probe.features);
   for (int r = 0; r < s.rows; ++r) EXPECT_NEAR(cv::sum(s.row(r))[0], 1.0, 1e-5);
   ForestClassifier xorForest(withTrees(50));
   xorForest.train(test::xorProblem(400, 33));
-  const Dataset xp = test::xorProblem(400, 34);
+  const TrainingSet xp = test::xorProblem(400, 34);
   EXPECT_GT(test::accuracy(xp.labels, xorForest.predict(xp.features)), 0.97);
 }
 
 TEST(Forest, DeterministicForASeedAndSeedMatters) {
-  const Dataset d = test::blobs(kCentres, {150, 150, 150}, 0.8f, 6, 35);
-  const Dataset probe = test::blobs(kCentres, {150, 150, 150}, 0.8f, 6, 36);
+  const TrainingSet d = test::blobs(kCentres, {150, 150, 150}, 0.8f, 6, 35);
+  const TrainingSet probe = test::blobs(kCentres, {150, 150, 150}, 0.8f, 6, 36);
   ForestParams p;
   p.trees = 20;
   p.seed = 7;
@@ -70,7 +70,7 @@ TEST(Forest, DeterministicForASeedAndSeedMatters) {
 }
 
 TEST(Forest, PriorsFavourTheUpweightedClass) {
-  const Dataset d = test::blobs({{0.f, 0.f}, {1.f, 0.f}}, {300, 300}, 0.7f, 2, 37);
+  const TrainingSet d = test::blobs({{0.f, 0.f}, {1.f, 0.f}}, {300, 300}, 0.7f, 2, 37);
   ForestParams p;
   p.trees = 40;
   p.maxDepth = 4;  // shallow trees: leaves stay mixed so priors can move them
@@ -98,8 +98,8 @@ TEST(Forest, ValidatesParameters) {
 
 TEST(Forest, VotesEqualOpenCVsOwnGetVotes) {
   // Our flat evaluator must reproduce cv::ml::RTrees::getVotes exactly on the saved model.
-  const Dataset d = test::blobs(kCentres, {200, 200, 200}, 0.9f, 5, 39);
-  const Dataset probe = test::blobs(kCentres, {300, 300, 300}, 0.9f, 5, 40);
+  const TrainingSet d = test::blobs(kCentres, {200, 200, 200}, 0.9f, 5, 39);
+  const TrainingSet probe = test::blobs(kCentres, {300, 300, 300}, 0.9f, 5, 40);
   ForestClassifier forest(withTrees(25));
   forest.train(d);
   const auto path = std::filesystem::temp_directory_path() /
@@ -126,7 +126,7 @@ TEST(Forest, VotesEqualOpenCVsOwnGetVotes) {
 }
 
 TEST(Forest, PredictionIsIdenticalForAnyThreadCount) {
-  const Dataset d = test::blobs(kCentres, {300, 300, 300}, 0.9f, 4, 45);
+  const TrainingSet d = test::blobs(kCentres, {300, 300, 300}, 0.9f, 4, 45);
   ForestClassifier forest(withTrees(20));
   forest.train(d);
   const int old = cv::getNumThreads();
@@ -141,7 +141,7 @@ TEST(Forest, PredictionIsIdenticalForAnyThreadCount) {
 TEST(Forest, FlatForestEqualsOpenCVWithAnAbsentClass) {
   // Three named classes, samples of classes 0 and 2 only (as RELLIS 000104 has no linear points):
   // the forest trains, never votes for class 1, and its votes equal OpenCV's getVotes exactly.
-  Dataset d = test::blobs({{0.f, 0.f}, {2.f, 0.f}}, {300, 300}, 0.9f, 4, 46);
+  TrainingSet d = test::blobs({{0.f, 0.f}, {2.f, 0.f}}, {300, 300}, 0.9f, 4, 46);
   for (int& l : d.labels) l = l == 1 ? 2 : 0;
   d.classNames = {"a", "b", "c"};
   ForestParams p;
@@ -149,7 +149,7 @@ TEST(Forest, FlatForestEqualsOpenCVWithAnAbsentClass) {
   p.maxDepth = 12;
   ForestClassifier forest(p);
   forest.train(d);
-  const Dataset probe = test::blobs({{0.f, 0.f}, {2.f, 0.f}}, {400, 400}, 1.2f, 4, 47);
+  const TrainingSet probe = test::blobs({{0.f, 0.f}, {2.f, 0.f}}, {400, 400}, 1.2f, 4, 47);
   const auto path = std::filesystem::temp_directory_path() /
                     ("sylva_forest_absent_" + std::to_string(::getpid()) + ".yml");
   forest.save(path);
@@ -174,7 +174,7 @@ TEST(Forest, FlatForestEqualsOpenCVWithAnAbsentClass) {
   }
   EXPECT_EQ(mismatches, 0);
   // A dataset with a single populated class is still refused.
-  Dataset one = d;
+  TrainingSet one = d;
   for (int& l : one.labels) l = 0;
   ForestClassifier f1(p);
   EXPECT_THROW(f1.train(one), Error);

@@ -36,7 +36,7 @@ TEST(GridSearch, StratifiedFoldsBalanceEveryClass) {
 }
 
 TEST(GridSearch, FindsAWorkingGammaOnCirclesAndIsDeterministic) {
-  const Dataset d = test::circles(200, 51);
+  const TrainingSet d = test::circles(200, 51);
   SvmParams base;
   GridSearchParams g;
   g.log2C = {-1, 7, 4};       // 0.5, 8, 128
@@ -64,7 +64,7 @@ TEST(GridSearch, FindsAWorkingGammaOnCirclesAndIsDeterministic) {
 }
 
 TEST(GridSearch, LinearKernelSearchesOnlyC) {
-  const Dataset d = test::linearlySeparable(120, 52);
+  const TrainingSet d = test::linearlySeparable(120, 52);
   SvmParams base;
   base.kernel = SvmKernel::Linear;
   GridSearchParams g;
@@ -77,7 +77,7 @@ TEST(GridSearch, LinearKernelSearchesOnlyC) {
 }
 
 TEST(GridSearch, CrossValidationSeparatesGoodFromBadKernels) {
-  const Dataset d = test::xorProblem(200, 53);
+  const TrainingSet d = test::xorProblem(200, 53);
   SvmParams rbf;
   rbf.gamma = 2;
   rbf.C = 10;

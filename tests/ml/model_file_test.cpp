@@ -62,7 +62,7 @@ class ModelFile : public ::testing::Test {
   }
 
   fs::path dir_;
-  Dataset train_, probe_;
+  TrainingSet train_, probe_;
 };
 
 void expectSamePredictions(const Classifier& a, const Classifier& b, const cv::Mat& x) {

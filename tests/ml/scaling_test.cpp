@@ -84,7 +84,7 @@ TEST(Scaling, JsonRoundTripAndValidation) {
 }
 
 TEST(Scaling, ClassifierImputesAtPredictionAndReportsTheCount) {
-  Dataset d;
+  TrainingSet d;
   d.classNames = {"a", "b"};
   d.features = (cv::Mat_<float>(4, 1) << 0, 1, 9, 10);
   d.labels = {0, 0, 1, 1};

@@ -38,7 +38,7 @@ fs::path tempDir(const std::string& name) {
 }  // namespace
 
 TEST(Svm, LinearKernelSeparatesSeparableDataPerfectly) {
-  const Dataset train = test::linearlySeparable(300, 1), probe = test::linearlySeparable(300, 2);
+  const TrainingSet train = test::linearlySeparable(300, 1), probe = test::linearlySeparable(300, 2);
   SvmClassifier svm(linearParams());
   svm.train(train);
   EXPECT_EQ(test::accuracy(train.labels, svm.predict(train.features)), 1.0);
@@ -66,7 +66,7 @@ TEST(Svm, CirclesAndXorNeedTheRbfKernel) {
 
 TEST(Svm, ClassWeightsShiftTheBoundaryTowardsTheLighterClass) {
   // Overlapping blobs: with a heavy weight on class 1, more points are called class 1.
-  const Dataset d = test::blobs({{0.f, 0.f}, {1.f, 0.f}}, {300, 300}, 0.6f, 2, 7);
+  const TrainingSet d = test::blobs({{0.f, 0.f}, {1.f, 0.f}}, {300, 300}, 0.6f, 2, 7);
   SvmParams p = rbfParams(1.0);
   p.C = 1;
   SvmClassifier plain(p);
@@ -87,8 +87,8 @@ TEST(Svm, ClassWeightsShiftTheBoundaryTowardsTheLighterClass) {
 
 TEST(Svm, OneVsOneAndOneVsAllBothSolveThreeBlobs) {
   const std::vector<std::vector<float>> centres{{0.f, 0.f}, {3.f, 0.f}, {0.f, 3.f}};
-  const Dataset train = test::blobs(centres, {150, 150, 150}, 0.5f, 2, 8);
-  const Dataset probe = test::blobs(centres, {150, 150, 150}, 0.5f, 2, 9);
+  const TrainingSet train = test::blobs(centres, {150, 150, 150}, 0.5f, 2, 8);
+  const TrainingSet probe = test::blobs(centres, {150, 150, 150}, 0.5f, 2, 9);
   for (auto strategy : {MultiClassStrategy::OneVsOne, MultiClassStrategy::OneVsAll})
     for (bool probability : {false, true}) {
       SvmParams p = rbfParams(1.0);
@@ -114,7 +114,7 @@ TEST(Svm, OneVsOneAndOneVsAllBothSolveThreeBlobs) {
 }
 
 TEST(Svm, ProbabilityTrainingIsDeterministicForASeed) {
-  const Dataset d = test::blobs({{0.f, 0.f}, {1.5f, 0.f}, {0.f, 1.5f}}, {80, 80, 80}, 0.6f, 3, 10);
+  const TrainingSet d = test::blobs({{0.f, 0.f}, {1.5f, 0.f}, {0.f, 1.5f}}, {80, 80, 80}, 0.6f, 3, 10);
   SvmParams p = rbfParams(1.0);
   p.probability = true;
   p.seed = 42;
@@ -130,9 +130,9 @@ TEST(Svm, ProbabilityTrainingIsDeterministicForASeed) {
 TEST(Svm, MatchesLibsvmsOwnPredictorOnTheSavedModel) {
   // Our dense evaluator and libsvm's svm_predict must agree on every label, and svm_load_model
   // must read the file we write (libsvm text format compatibility).
-  const Dataset train = test::blobs({{0.f, 0.f, 0.f}, {1.f, 1.f, 0.f}, {0.f, 1.f, 1.f}, {1.f, 0.f, 1.f}},
+  const TrainingSet train = test::blobs({{0.f, 0.f, 0.f}, {1.f, 1.f, 0.f}, {0.f, 1.f, 1.f}, {1.f, 0.f, 1.f}},
                                     {60, 60, 60, 60}, 0.5f, 5, 11);
-  const Dataset probe = test::blobs({{0.f, 0.f, 0.f}, {1.f, 1.f, 0.f}, {0.f, 1.f, 1.f}, {1.f, 0.f, 1.f}},
+  const TrainingSet probe = test::blobs({{0.f, 0.f, 0.f}, {1.f, 1.f, 0.f}, {0.f, 1.f, 1.f}, {1.f, 0.f, 1.f}},
                                     {50, 50, 50, 50}, 0.5f, 5, 12);
   const fs::path dir = tempDir("parity");
   for (auto kernel : {SvmKernel::Rbf, SvmKernel::Linear}) {
@@ -160,7 +160,7 @@ TEST(Svm, MatchesLibsvmsOwnPredictorOnTheSavedModel) {
 }
 
 TEST(Svm, GammaDefaultsToOneOverDimsAndValidatesParameters) {
-  const Dataset d = test::blobs({{0.f, 0.f}, {2.f, 2.f}}, {30, 30}, 0.3f, 4, 13);
+  const TrainingSet d = test::blobs({{0.f, 0.f}, {2.f, 2.f}}, {30, 30}, 0.3f, 4, 13);
   SvmClassifier svm(SvmParams{});
   svm.train(d);
   EXPECT_DOUBLE_EQ(svm.effectiveGamma(), 0.25);
@@ -170,14 +170,14 @@ TEST(Svm, GammaDefaultsToOneOverDimsAndValidatesParameters) {
   bad = SvmParams{};
   bad.eps = -1;
   EXPECT_THROW(SvmClassifier{bad}, Error);
-  Dataset missing = d;
+  TrainingSet missing = d;
   missing.classNames.push_back("empty");
   EXPECT_THROW(svm.train(missing), Error);
   EXPECT_THROW(svm.predict(cv::Mat::zeros(3, 5, CV_32F)), Error);  // wrong width
 }
 
 TEST(Svm, PredictionIsIdenticalForAnyThreadCount) {
-  const Dataset d = test::blobs({{0.f, 0.f}, {1.f, 0.f}, {0.f, 1.f}}, {200, 200, 200}, 0.5f, 3, 14);
+  const TrainingSet d = test::blobs({{0.f, 0.f}, {1.f, 0.f}, {0.f, 1.f}}, {200, 200, 200}, 0.5f, 3, 14);
   for (bool probability : {false, true}) {
     SvmParams p = rbfParams(1.0);
     p.probability = probability;

@@ -8,15 +8,15 @@
 #include <string>
 #include <vector>
 
-#include "sylva/ml/dataset.hpp"
+#include "sylva/ml/training_set.hpp"
 
 namespace sylva::test {
 
 // Two classes separated by the line x + y = 0 with a margin.
-inline ml::Dataset linearlySeparable(int n, unsigned seed) {
+inline ml::TrainingSet linearlySeparable(int n, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(-1.f, 1.f);
-  ml::Dataset d;
+  ml::TrainingSet d;
   d.classNames = {"below", "above"};
   d.features.create(0, 2, CV_32F);
   while (static_cast<int>(d.labels.size()) < n) {
@@ -29,10 +29,10 @@ inline ml::Dataset linearlySeparable(int n, unsigned seed) {
 }
 
 // Inner disc (class 0) inside an outer ring (class 1): not linearly separable.
-inline ml::Dataset circles(int n, unsigned seed) {
+inline ml::TrainingSet circles(int n, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> ang(0.f, 6.2831853f), rin(0.f, 0.8f), rout(1.4f, 2.0f);
-  ml::Dataset d;
+  ml::TrainingSet d;
   d.classNames = {"inner", "outer"};
   d.features.create(n, 2, CV_32F);
   for (int i = 0; i < n; ++i) {
@@ -46,11 +46,11 @@ inline ml::Dataset circles(int n, unsigned seed) {
 }
 
 // XOR of the signs of x and y, with a margin around the axes.
-inline ml::Dataset xorProblem(int n, unsigned seed) {
+inline ml::TrainingSet xorProblem(int n, unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(0.15f, 1.f);
   std::bernoulli_distribution sign;
-  ml::Dataset d;
+  ml::TrainingSet d;
   d.classNames = {"same", "different"};
   d.features.create(n, 2, CV_32F);
   for (int i = 0; i < n; ++i) {
@@ -64,11 +64,11 @@ inline ml::Dataset xorProblem(int n, unsigned seed) {
 
 // Gaussian blobs around the given centres (one class each), isotropic sigma, `dims` features
 // (centres are padded with zeros).
-inline ml::Dataset blobs(const std::vector<std::vector<float>>& centres, const std::vector<int>& counts,
+inline ml::TrainingSet blobs(const std::vector<std::vector<float>>& centres, const std::vector<int>& counts,
                          float sigma, int dims, unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<float> g(0.f, sigma);
-  ml::Dataset d;
+  ml::TrainingSet d;
   for (std::size_t k = 0; k < centres.size(); ++k) d.classNames.push_back("c" + std::to_string(k));
   int total = 0;
   for (int c : counts) total += c;

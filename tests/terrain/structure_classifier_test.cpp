@@ -15,6 +15,7 @@
 #include "sylva/io/label_grouping.hpp"
 #include "sylva/terrain/lalonde_classifier.hpp"
 #include "sylva/terrain/structure_classifier.hpp"
+#include "model_files.hpp"
 
 namespace sylva::terrain {
 namespace {
@@ -44,7 +45,7 @@ PointCloud syntheticScene(std::uint64_t seed) {
   return c;
 }
 
-double balancedAccuracy(const PointCloud& c, const CloudClassification& r, const io::LabelGrouping& g) {
+double balancedAccuracy(const PointCloud& c, const CloudClassification& r, const LabelGrouping& g) {
   std::vector<std::string> names;
   for (const auto& k : g.classes) names.push_back(k.name);
   eval::MulticlassConfusion conf(names);
@@ -70,7 +71,7 @@ TEST(TerrainTraining, DrawCapsEachClassAndIsDeterministic) {
 }
 
 TEST(TerrainTraining, UnmappedLabelIdIsAnError) {
-  const io::LabelGrouping g = io::builtinGrouping("oakland-structure");
+  const LabelGrouping g = io::builtinGrouping("oakland-structure");
   EXPECT_THROW(classesOfLabels({1202, 424242}, g, "x"), Error);
   const auto ok = classesOfLabels({1202, 1001}, g, "x");
   EXPECT_EQ(ok[1], -1);  // 1001 undetermined is ignored
@@ -175,8 +176,8 @@ TEST(TerrainFeatures, OptionalColumnsAndParameterFiles) {
   EXPECT_EQ(back.voxelSize, p.voxelSize);
   // A model file from before these options: its columns and its (unvoxelised) behaviour.
   nlohmann::json old = p.toJson();
-  for (const char* k : {"voxel_size", "context_radii", "context_voxel", "neighbour_counts", "segment_shape",
-                        "height_context"})
+  for (const char* k : {"voxelSize", "contextRadii", "contextVoxel", "neighbourCounts", "segmentShape",
+                        "heightContext"})
     old.erase(k);
   const StructureFeatureParams legacy = StructureFeatureParams::fromJson(old, "test");
   EXPECT_EQ(legacy.voxelSize, 0.0f);
@@ -186,7 +187,7 @@ TEST(TerrainFeatures, OptionalColumnsAndParameterFiles) {
 }
 
 TEST(StructureClassifier, FullSegmentFusionGivesOneClassPerSegment) {
-  const io::LabelGrouping g = io::builtinGrouping("oakland-structure");
+  const LabelGrouping g = io::builtinGrouping("oakland-structure");
   StructureClassifierParams p;
   p.forest.trees = 20;
   p.segmentFusion = 1.0;
@@ -208,7 +209,7 @@ TEST(StructureClassifier, FullSegmentFusionGivesOneClassPerSegment) {
 }
 
 TEST(StructureClassifier, SeparatesSyntheticClassesAndRoundTripsThroughFiles) {
-  const io::LabelGrouping g = io::builtinGrouping("oakland-structure");
+  const LabelGrouping g = io::builtinGrouping("oakland-structure");
   StructureClassifierParams p;
   p.forest.trees = 30;
   StructureClassifier sc(p);
@@ -219,17 +220,24 @@ TEST(StructureClassifier, SeparatesSyntheticClassesAndRoundTripsThroughFiles) {
 
   const auto dir = std::filesystem::temp_directory_path() / "sylva_structure_model_test";
   std::filesystem::create_directories(dir);
-  sc.save(dir / "m.json");
-  EXPECT_EQ(cloudModelMethod(dir / "m.json"), "structure");
-  const StructureClassifier back = StructureClassifier::load(dir / "m.json");
+  model_files::saveModel(sc, dir / "m.json");
+  EXPECT_EQ(cloudModelMethod(io::readJsonFile(dir / "m.json"), "m.json"), "structure");
+  const StructureClassifier back = model_files::loadStructure(dir / "m.json");
   EXPECT_EQ(back.classify(test).classOfPoint, r.classOfPoint);
-  EXPECT_THROW(LalondeClassifier::load(dir / "m.json"), Error);  // wrong method
+  EXPECT_THROW(model_files::loadLalonde(dir / "m.json"), Error);  // wrong method
+  // The factory dispatches on the document's method and checks an expected one.
+  const std::unique_ptr<CloudClassifier> any = model_files::loadAny(dir / "m.json");
+  EXPECT_STREQ(any->method(), "structure");
+  EXPECT_EQ(any->classify(test).classOfPoint, r.classOfPoint);
+  EXPECT_THROW(model_files::loadAny(dir / "m.json", "lalonde"), Error);
+  std::filesystem::remove(dir / "m.json.classifier");
+  EXPECT_THROW(model_files::loadAny(dir / "m.json"), Error);  // a companion is missing
   {
     std::ofstream bad(dir / "bad.json");
     bad << "{\"format\": \"sylva-cloud-model\", \"version\": 1, \"method\": \"structure\"}";
   }
-  EXPECT_THROW(StructureClassifier::load(dir / "bad.json"), Error);
-  EXPECT_THROW(StructureClassifier::load(dir / "missing.json"), Error);
+  EXPECT_THROW(model_files::loadStructure(dir / "bad.json"), Error);
+  EXPECT_THROW(model_files::loadStructure(dir / "missing.json"), Error);
   std::filesystem::remove_all(dir);
 }
 
@@ -270,7 +278,7 @@ TEST(DecisionTuning, ScalesFollowTheGridAndRespectThePrecisionFloor) {
 }
 
 TEST(StructureClassifier, DecisionTuningByLeaveOneCloudOutRoundTrips) {
-  const io::LabelGrouping g = io::builtinGrouping("oakland-structure");
+  const LabelGrouping g = io::builtinGrouping("oakland-structure");
   StructureClassifierParams p;
   p.forest.trees = 10;
   p.tuneDecision = true;
@@ -289,8 +297,8 @@ TEST(StructureClassifier, DecisionTuningByLeaveOneCloudOutRoundTrips) {
   EXPECT_GT(balancedAccuracy(test, r, g), 0.9);
   const auto dir = std::filesystem::temp_directory_path() / "sylva_structure_tuning_test";
   std::filesystem::create_directories(dir);
-  sc.save(dir / "m.json");
-  const StructureClassifier back = StructureClassifier::load(dir / "m.json");
+  model_files::saveModel(sc, dir / "m.json");
+  const StructureClassifier back = model_files::loadStructure(dir / "m.json");
   EXPECT_EQ(back.decisionTuning().scale, t.scale);
   EXPECT_EQ(back.classify(test).classOfPoint, r.classOfPoint);
   std::filesystem::remove_all(dir);
@@ -305,7 +313,7 @@ TEST(StructureClassifier, UntrainedAndMissingClassesAreErrors) {
   for (auto& l : noPole.labels)
     if (l == kPole) l = kGround;
   // A class without training points: the forest trains and never predicts it; the SVM refuses.
-  const io::LabelGrouping g = io::builtinGrouping("oakland-structure");
+  const LabelGrouping g = io::builtinGrouping("oakland-structure");
   StructureClassifierParams sp;
   sp.learner = StructureLearner::Svm;
   StructureClassifier svm(sp);
@@ -319,7 +327,7 @@ TEST(StructureClassifier, UntrainedAndMissingClassesAreErrors) {
 }
 
 TEST(LalondeClassifier, SaliencyGmmSeparatesSyntheticClassesAndRoundTrips) {
-  const io::LabelGrouping g = io::builtinGrouping("oakland-structure");
+  const LabelGrouping g = io::builtinGrouping("oakland-structure");
   LalondeParams lp;
   lp.maxSamplesPerClass = 1500;
   LalondeClassifier lc(lp);
@@ -330,10 +338,11 @@ TEST(LalondeClassifier, SaliencyGmmSeparatesSyntheticClassesAndRoundTrips) {
   EXPECT_GT(balancedAccuracy(test, r, g), 0.85);
 
   const auto path = std::filesystem::temp_directory_path() / "sylva_lalonde_model_test.json";
-  lc.save(path);
-  const LalondeClassifier back = LalondeClassifier::load(path);
+  model_files::saveModel(lc, path);
+  const LalondeClassifier back = model_files::loadLalonde(path);
   EXPECT_EQ(back.classify(test).classOfPoint, r.classOfPoint);
-  EXPECT_THROW(StructureClassifier::load(path), Error);
+  EXPECT_THROW(model_files::loadStructure(path), Error);
+  EXPECT_STREQ(model_files::loadAny(path)->method(), "lalonde");
   std::filesystem::remove(path);
 }
 

@@ -179,7 +179,7 @@ TEST(StructureGrid, RellisSectorSplitFloorAndForestEqualsOpenCV) {
   const io::CloudDataset ds = io::openCloudDataset("rellis:" + test::dataPath("rellis3d-example").string());
   ASSERT_FALSE(ds.items.empty());
   PointCloud scan = io::ousterRangeImage(io::loadCloudItem(ds.items.front())).organised;
-  const io::LabelGrouping g = io::builtinGrouping("rellis-structure");
+  const LabelGrouping g = io::builtinGrouping("rellis-structure");
   const int cols = scan.grid.cols;
   const auto sectorOf = [cols](std::size_t i) { return static_cast<int>(i % static_cast<std::size_t>(cols)) * 8 / cols; };
   std::vector<std::uint32_t> trainLabels = scan.labels;

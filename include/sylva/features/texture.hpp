@@ -29,6 +29,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <memory>
 #include <vector>
 
 #include "sylva/core/multispectral_image.hpp"
@@ -87,6 +88,11 @@ struct GaborEnergy {
 // tests and benchmarks ("opencv_filter2d_gabor_bank"); same thread rules as OpenCV.
 GaborEnergy directGaborEnergy(const cv::Mat& gray, const GaborBankParams& params);
 
+namespace detail {
+struct GaborPlan;  // the separable factorisation (src/features/gabor_plan.hpp)
+}  // namespace detail
+
+// Builds its separable plan once (constructor); calls share it. Thread-safe for concurrent calls.
 class GaborBank {
  public:
   explicit GaborBank(GaborBankParams params);
@@ -101,6 +107,7 @@ class GaborBank {
 
  private:
   GaborBankParams params_;
+  std::shared_ptr<const detail::GaborPlan> plan_;
 };
 
 // Grey image in [0, 1] for the texture features: the mean of the normalised visible bands present

@@ -15,7 +15,8 @@
 // - Built-in groupings are the YAML files of data/groupings/ compiled into the library (a test
 //   keeps the copies identical): oakland-structure, oakland-munoz, rellis-structure, rellis-munoz.
 // - Errors: sylva::Error(path or "grouping <name>", problem) for YAML syntax errors, unknown class
-//   names in `map`, duplicate class names, bad colours, negative or non-integer ids.
+//   names in `map`, duplicate class names, bad colours, negative or non-integer ids. Everything
+//   after the YAML syntax is checked by the one grouping codec, LabelGrouping::fromJson.
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -27,30 +28,13 @@
 #include <string_view>
 #include <vector>
 
-#include "sylva/core/ontology.hpp"
+#include "sylva/core/label_grouping.hpp"
 
 namespace sylva::io {
 
-struct GroupClass {
-  std::string name;
-  cv::Vec3b colorBgr;
-};
-
-struct LabelGrouping {
-  static constexpr int kIgnore = -1;
-  static constexpr int kUnmapped = -2;
-
-  std::string name;
-  std::string source;
-  std::vector<GroupClass> classes;
-  std::map<std::uint32_t, int> map;  // id -> class index or kIgnore
-
-  int classOf(std::uint32_t id) const noexcept;
-  // Class index per label (kIgnore / kUnmapped as above), O(n log ids).
-  std::vector<int> apply(const std::vector<std::uint32_t>& labels) const;
-  // Ontology whose ids are the class indices (for colouring predictions).
-  Ontology ontology() const;
-};
+// The grouping type lives in core (sylva/core/label_grouping.hpp); io reads its YAML files.
+using sylva::GroupClass;
+using sylva::LabelGrouping;
 
 // Parses YAML text; `subject` names it in errors.
 LabelGrouping parseGrouping(std::string_view yaml, const std::string& subject);

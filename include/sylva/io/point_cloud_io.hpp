@@ -33,6 +33,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "sylva/core/ontology.hpp"
@@ -57,8 +58,10 @@ constexpr std::uint32_t instanceId(std::uint32_t raw) noexcept { return raw >> 1
 void attachLabels(PointCloud& cloud, const std::vector<std::uint32_t>& raw,
                   const std::string& subject);
 
-// Writes labels as uint32 little-endian, one per point, atomically.
+// Writes labels as uint32 little-endian, one per point, atomically. encodeLabelFile returns those
+// bytes (for writers that commit several files as one unit, io/file_set.hpp).
 void writeLabelFile(const std::filesystem::path& path, const std::vector<std::uint32_t>& labels);
+std::string encodeLabelFile(const std::vector<std::uint32_t>& labels);
 
 // ---- Oakland ----------------------------------------------------------------------------------
 
@@ -91,6 +94,9 @@ struct PlyWriteOptions {
 // one entry per point (OpenCV order; written as red, green, blue).
 void writeColoredPly(const std::filesystem::path& path, const PointCloud& cloud,
                      const std::vector<cv::Vec3b>& colorsBgr, const PlyWriteOptions& options = {});
+// The bytes writeColoredPly writes; `subject` names the destination in errors.
+std::string encodeColoredPly(const PointCloud& cloud, const std::vector<cv::Vec3b>& colorsBgr,
+                             const std::string& subject, const PlyWriteOptions& options = {});
 // Colours from cloud.labels through the ontology (ids it lacks get its unknownColor()); a cloud
 // without labels gets unknownColor() everywhere.
 void writeColoredPly(const std::filesystem::path& path, const PointCloud& cloud,

@@ -1,6 +1,6 @@
 // The classifier interface shared by the SVM and the random forest, and the model-file loader.
 //
-// Flow: train(Dataset) learns a FeatureScaler on the training features (see scaling.hpp), scales
+// Flow: train(TrainingSet) learns a FeatureScaler on the training features (see scaling.hpp), scales
 // them and fits the model on the scaled data. predictScores(X) scales X with the stored scaler and
 // returns an N x K CV_32F matrix of per-class scores (column k = classNames()[k]); what a score
 // means is scoreKind(): probabilities (rows sum to 1), signed decision values (larger = more
@@ -36,7 +36,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "sylva/ml/dataset.hpp"
+#include "sylva/ml/training_set.hpp"
 #include "sylva/ml/scaling.hpp"
 
 namespace sylva::ml {
@@ -74,7 +74,7 @@ class Classifier {
   // Validates the dataset (every class needs >= 1 sample, unless acceptsEmptyClasses(): then at
   // least 2 classes need samples and the others are simply never predicted), fits the scaler,
   // then the model. Resets the decision rule to identity.
-  void train(const Dataset& data);
+  void train(const TrainingSet& data);
 
   // N x K CV_32F scores; X is N x D (CV_32F or CV_64F), D = dims(). `imputed` receives the number
   // of NaN values replaced by training means (NanPolicy::ImputeMean).
@@ -102,6 +102,14 @@ class Classifier {
 
   virtual ScoreKind scoreKind() const = 0;
   virtual const char* kind() const noexcept = 0;  // "svm" | "forest"
+
+  // The two files save() writes, in memory: the model bytes and the sidecar document, which
+  // names the model file `modelFileName` (a file name, no folder). Throws sylva::Error if untrained.
+  struct Files {
+    std::string model;
+    std::string sidecar;  // JSON text, as loadClassifierFromBytes reads it
+  };
+  Files toFiles(const std::string& modelFileName) const;
 
   // Writes `path` and `path + ".json"` atomically. Throws sylva::Error if untrained or on I/O.
   void save(const std::filesystem::path& path) const;

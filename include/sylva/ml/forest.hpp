@@ -41,6 +41,10 @@ struct ForestParams {
   void validate(int classCount = -1) const;
 };
 
+namespace detail {
+struct ForestModel;  // the trained trees (src/ml/forest.cpp)
+}  // namespace detail
+
 class ForestClassifier final : public Classifier {
  public:
   explicit ForestClassifier(ForestParams params = {});
@@ -52,8 +56,6 @@ class ForestClassifier final : public Classifier {
   const char* kind() const noexcept override { return "forest"; }
   bool acceptsEmptyClasses() const noexcept override { return true; }
 
-  struct Impl;
-
  protected:
   void fit(const cv::Mat& scaled, const std::vector<int>& labels, int classCount) override;
   cv::Mat scores(const cv::Mat& scaled) const override;
@@ -64,7 +66,7 @@ class ForestClassifier final : public Classifier {
 
  private:
   ForestParams params_;
-  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<detail::ForestModel> impl_;
 };
 
 }  // namespace sylva::ml

@@ -21,7 +21,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "sylva/ml/dataset.hpp"
+#include "sylva/ml/training_set.hpp"
 #include "sylva/ml/svm.hpp"
 
 namespace sylva::ml {
@@ -61,11 +61,11 @@ std::vector<int> stratifiedFolds(const std::vector<int>& labels, int classCount,
                                  std::uint64_t seed);
 
 // Out-of-fold score of one parameter set (the building block of the grid).
-double crossValidate(const Dataset& data, const SvmParams& params, int folds, std::uint64_t seed,
+double crossValidate(const TrainingSet& data, const SvmParams& params, int folds, std::uint64_t seed,
                      CvMetric metric = CvMetric::BalancedAccuracy);
 
 // Searches C x gamma around `base` (kernel, strategy, weights, eps ... are kept from it).
-GridSearchResult gridSearchSvm(const Dataset& data, const SvmParams& base,
+GridSearchResult gridSearchSvm(const TrainingSet& data, const SvmParams& base,
                                const GridSearchParams& params = {});
 
 const char* toString(CvMetric m) noexcept;

@@ -66,6 +66,10 @@ struct SvmParams {
 const char* toString(SvmKernel k) noexcept;
 const char* toString(MultiClassStrategy s) noexcept;
 
+namespace detail {
+struct SvmModel;  // the trained machines (src/ml/svm_impl.hpp)
+}  // namespace detail
+
 class SvmClassifier final : public Classifier {
  public:
   explicit SvmClassifier(SvmParams params = {});
@@ -80,8 +84,6 @@ class SvmClassifier final : public Classifier {
   ScoreKind scoreKind() const override;
   const char* kind() const noexcept override { return "svm"; }
 
-  struct Impl;
-
  protected:
   void fit(const cv::Mat& scaled, const std::vector<int>& labels, int classCount) override;
   cv::Mat scores(const cv::Mat& scaled) const override;
@@ -92,7 +94,7 @@ class SvmClassifier final : public Classifier {
 
  private:
   SvmParams params_;
-  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<detail::SvmModel> impl_;
 };
 
 }  // namespace sylva::ml

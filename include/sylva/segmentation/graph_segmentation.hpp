@@ -101,6 +101,10 @@ struct RangeImageParams : ImageParams {
   bool wrapColumns = false;
 };
 
+namespace detail {
+struct WorkspaceBuffers;  // src/segmentation/graph_segmentation.cpp
+}  // namespace detail
+
 // Reusable buffers (smoothed planes, edge levels, sort buckets, union-find arrays).
 class Workspace {
  public:
@@ -111,11 +115,11 @@ class Workspace {
   Workspace(const Workspace&) = delete;
   Workspace& operator=(const Workspace&) = delete;
 
-  struct Impl;
-  Impl& impl() { return *impl_; }
+  // The buffers themselves (opaque; defined in graph_segmentation.cpp).
+  detail::WorkspaceBuffers& buffers() { return *buffers_; }
 
  private:
-  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<detail::WorkspaceBuffers> buffers_;
 };
 
 // Result of a generic-graph segmentation: one label per vertex (dense, ordered by each region's

@@ -9,13 +9,14 @@
 //   (0 = all) drawn uniformly without replacement with std::mt19937_64(seed); classes with fewer
 //   points keep all of them. Points with class < 0 (ignored by the grouping) are never drawn.
 //   The draw is a pure function of (classOfPoint, maxPerClass, seed).
-// - Model files are JSON documents with "format": "sylva-cloud-model", "version": 1 and
-//   "method": "structure" | "lalonde" (docs/formats.md "## terrain model files");
-//   cloudModelMethod(path) reads that field (throws sylva::Error(path, ...) otherwise).
+// - Model documents are JSON with "format": "sylva-cloud-model", "version": 1 and
+//   "method": "structure" | "lalonde" (docs/formats.md "## terrain model files"); methods produce
+//   and parse them, io or the CLI reads and writes the files (cloud_classifier.hpp).
+//   cloudModelMethod(document, subject) checks format / version and returns the method
+//   (throws sylva::Error(subject, ...) otherwise).
 #pragma once
 
 #include <cstdint>
-#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -24,7 +25,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "sylva/io/label_grouping.hpp"
+#include "sylva/core/label_grouping.hpp"
+#include "sylva/core/stage_timings.hpp"
 #include "sylva/ml/classifier.hpp"
 
 namespace sylva::terrain {
@@ -37,9 +39,8 @@ struct CloudClassification {
   std::vector<int> classOfPoint;
   std::vector<std::string> classNames;
   std::vector<cv::Vec3b> classColors;  // BGR, one per class
-  // Wall-clock milliseconds per stage ("segmentation", "eigen", ..., "classify"), in order.
-  std::vector<std::pair<std::string, double>> stageMs;
-  double totalMs() const;
+  // Wall-clock milliseconds per stage ("segmentation", "eigen_multiscale", ..., "classify").
+  StageTimings timings;
 };
 
 // Progress messages from long training runs (one call per cloud); may be empty.
@@ -51,7 +52,7 @@ std::vector<int> drawTrainingRows(const std::vector<int>& classOfPoint, int clas
 // Class index per point from dataset ids: grouping.classOf(id), with kUnmapped / kIgnore -> -1.
 // Throws sylva::Error(subject, "label id N is not in grouping G") for unmapped ids, so a grouping
 // that misses an id of the data is noticed rather than silently dropping points.
-std::vector<int> classesOfLabels(const std::vector<std::uint32_t>& labels, const io::LabelGrouping& grouping,
+std::vector<int> classesOfLabels(const std::vector<std::uint32_t>& labels, const LabelGrouping& grouping,
                                  const std::string& subject);
 
 // Per-class score scales that maximise balanced accuracy (mean recall over the classes present
@@ -68,13 +69,11 @@ ml::DecisionRule tuneDecisionScales(const cv::Mat& scores, const std::vector<int
                                     double* balanced = nullptr, double* identityBalanced = nullptr,
                                     double precisionKeep = 0.0);
 
-std::string cloudModelMethod(const std::filesystem::path& path);
-
-// The grouping as stored in model files: {"name","source","classes":[{"name","color":[b,g,r]}],
-// "map":{"<id>": class index or -1}}; fromJson throws sylva::Error(subject, ...).
-nlohmann::json groupingToJson(const io::LabelGrouping& grouping);
-io::LabelGrouping groupingFromJson(const nlohmann::json& j, const std::string& subject);
-// Reads a model document and checks format / version / method; throws sylva::Error(path, ...).
-nlohmann::json readCloudModelDocument(const std::filesystem::path& path, const std::string& method);
+std::string cloudModelMethod(const nlohmann::json& document, const std::string& subject);
+// Checks format / version / method (empty `method` = any) of a model document; throws
+// sylva::Error(subject, ...). The grouping object of a model document is LabelGrouping::toJson;
+// readModelGrouping parses it and requires >= 2 classes.
+void checkCloudModelDocument(const nlohmann::json& document, const std::string& method, const std::string& subject);
+LabelGrouping readModelGrouping(const nlohmann::json& document, const std::string& subject);
 
 }  // namespace sylva::terrain

@@ -14,20 +14,22 @@
 // - Classification: argmax_k log p(x | k) + log P(k); P(k) uniform (maximum likelihood, default)
 //   or the training frequencies (usePriors). Points with fewer than 3 neighbours in the support
 //   (NaN saliencies) get `isolatedClass`: the class most frequent among such training points.
-// - Model file: one JSON document (cloud_model.hpp header + the GMM weights, means and
-//   covariances of every class); prediction evaluates the mixtures itself (no OpenCV model files).
+// - Model: one JSON document without companions (cloud_model.hpp header + the GMM weights, means
+//   and covariances of every class); prediction evaluates the mixtures itself (no OpenCV model
+//   files). A CloudClassifier (cloud_classifier.hpp).
 // - Deterministic: cv::theRNG() is seeded before every EM fit under a process-wide mutex.
 #pragma once
 
 #include <cstdint>
-#include <filesystem>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "sylva/core/point_cloud.hpp"
-#include "sylva/io/label_grouping.hpp"
+#include "sylva/core/label_grouping.hpp"
+#include "sylva/core/param_table.hpp"
+#include "sylva/terrain/cloud_classifier.hpp"
 #include "sylva/terrain/cloud_model.hpp"
 
 namespace sylva::terrain {
@@ -39,6 +41,7 @@ struct LalondeParams {
   bool usePriors = false;
   std::uint64_t seed = 1;
   void validate() const;  // throws sylva::Error("lalonde.<field>", ...)
+  static const ParamTable<LalondeParams>& table();  // core/param_table.hpp
 };
 
 struct GaussianMixture3 {
@@ -56,26 +59,28 @@ struct GaussianMixture3 {
   std::vector<double> logNorm_;  // log w_c - 0.5 (3 log 2 pi + log det Sigma_c)
 };
 
-class LalondeClassifier {
+class LalondeClassifier final : public CloudClassifier {
  public:
   explicit LalondeClassifier(LalondeParams params = {});
 
-  void train(const std::vector<PointCloud>& clouds, const io::LabelGrouping& grouping,
+  void train(const std::vector<PointCloud>& clouds, const LabelGrouping& grouping,
              const ProgressFn& progress = {});
-  CloudClassification classify(const PointCloud& cloud) const;
+  const char* method() const noexcept override { return "lalonde"; }
+  CloudClassification classify(const PointCloud& cloud) const override;
 
   bool trained() const noexcept { return !mixtures_.empty(); }
   const LalondeParams& params() const noexcept { return params_; }
-  const io::LabelGrouping& grouping() const noexcept { return grouping_; }
+  const LabelGrouping& grouping() const noexcept override { return grouping_; }
   const std::vector<GaussianMixture3>& mixtures() const noexcept { return mixtures_; }
   int isolatedClass() const noexcept { return isolatedClass_; }
 
-  void save(const std::filesystem::path& path) const;
-  static LalondeClassifier load(const std::filesystem::path& path);
+  // The model document alone (no companions); throws when untrained.
+  ModelFiles toModelFiles(const std::string& documentName) const override;
+  static LalondeClassifier fromModelFiles(const nlohmann::json& document, const std::string& subject);
 
  private:
   LalondeParams params_;
-  io::LabelGrouping grouping_;
+  LabelGrouping grouping_;
   std::vector<GaussianMixture3> mixtures_;
   std::vector<double> logPriors_;
   int isolatedClass_ = 0;

@@ -16,23 +16,25 @@
 //   (points without a segment keep their own) before the decision rule. The cloud must be of
 //   the same kind the feature parameters were trained for (an NDVIER model needs an organised
 //   scan).
-// - save(path): the JSON model document at `path` (parameters, grouping, classes, feature names)
-//   and the ml classifier at path + ".classifier" (+ its own ".json" sidecar, ml/classifier.hpp);
-//   load(path) reads both and checks the feature names agree. Errors: sylva::Error(path, ...).
+// - toModelFiles(name): the JSON model document (parameters, grouping, classes, feature names)
+//   and, as companions, the ml classifier "<name>.classifier" and its ".json" sidecar
+//   (ml/classifier.hpp); fromModelFiles reads them back and checks the feature names and classes
+//   agree. Errors: sylva::Error(subject, ...). A CloudClassifier (cloud_classifier.hpp).
 // - Deterministic for a seed; results identical for any thread count.
 #pragma once
 
 #include <cstdint>
-#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "sylva/core/point_cloud.hpp"
-#include "sylva/io/label_grouping.hpp"
+#include "sylva/core/label_grouping.hpp"
+#include "sylva/core/param_table.hpp"
 #include "sylva/ml/classifier.hpp"
 #include "sylva/ml/forest.hpp"
 #include "sylva/ml/svm.hpp"
+#include "sylva/terrain/cloud_classifier.hpp"
 #include "sylva/terrain/cloud_model.hpp"
 #include "sylva/terrain/structure_features.hpp"
 
@@ -61,7 +63,12 @@ struct StructureClassifierParams {
   bool tuneDecision = false;
   double tunePrecisionKeep = 0.8;
   std::uint64_t seed = 1;
-  void validate() const;  // throws sylva::Error("structure.<field>", ...)
+  // Throws sylva::Error("structure.<field>", ...): "structure.features.segmentation.knn",
+  // "structure.svm.C", "structure.forest.trees", ...
+  void validate() const;
+  // learner, segmentFusion, tuneDecision, tunePrecisionKeep, maxSamplesPerClass, seed and the
+  // nested features table (core/param_table.hpp); svm / forest keep their own validate().
+  static const ParamTable<StructureClassifierParams>& table();
   std::size_t samplesPerClass() const;
 };
 
@@ -73,37 +80,41 @@ struct DecisionTuning {
   std::vector<double> scale;
 };
 
-class StructureClassifier {
+class StructureClassifier final : public CloudClassifier {
  public:
   explicit StructureClassifier(StructureClassifierParams params = {});
-  ~StructureClassifier();
+  ~StructureClassifier() override;
   StructureClassifier(StructureClassifier&&) noexcept;
   StructureClassifier& operator=(StructureClassifier&&) noexcept;
 
-  void train(const std::vector<PointCloud>& clouds, const io::LabelGrouping& grouping,
+  void train(const std::vector<PointCloud>& clouds, const LabelGrouping& grouping,
              const ProgressFn& progress = {});
-  CloudClassification classify(const PointCloud& cloud) const;
+  const char* method() const noexcept override { return "structure"; }
+  CloudClassification classify(const PointCloud& cloud) const override;
 
   // The same two steps on features computed beforehand with params().features (so one feature
   // pass can serve several groupings): labels[c] are the dataset ids of features[c]'s points.
   void trainFeatures(const std::vector<const StructureFeatures*>& features,
                      const std::vector<const std::vector<std::uint32_t>*>& labels,
-                     const io::LabelGrouping& grouping, const ProgressFn& progress = {});
+                     const LabelGrouping& grouping, const ProgressFn& progress = {});
   CloudClassification classifyFeatures(const StructureFeatures& features) const;
 
   bool trained() const noexcept { return static_cast<bool>(model_); }
   const StructureClassifierParams& params() const noexcept { return params_; }
-  const io::LabelGrouping& grouping() const noexcept { return grouping_; }
+  const LabelGrouping& grouping() const noexcept override { return grouping_; }
   const ml::Classifier& model() const;  // throws when untrained
   std::size_t trainingSamples() const noexcept { return trainingSamples_; }
   const DecisionTuning& decisionTuning() const noexcept { return tuning_; }
 
-  void save(const std::filesystem::path& path) const;
-  static StructureClassifier load(const std::filesystem::path& path);
+  // The model document plus the learner's two companion files ("<documentName>.classifier" and
+  // its ".json" sidecar, ml::Classifier::toFiles); throws when untrained.
+  ModelFiles toModelFiles(const std::string& documentName) const override;
+  static StructureClassifier fromModelFiles(const nlohmann::json& document, const CompanionReader& readCompanion,
+                                            const std::string& subject);
 
  private:
   StructureClassifierParams params_;
-  io::LabelGrouping grouping_;
+  LabelGrouping grouping_;
   std::unique_ptr<ml::Classifier> model_;
   std::size_t trainingSamples_ = 0;
   DecisionTuning tuning_;

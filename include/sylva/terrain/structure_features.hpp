@@ -70,7 +70,9 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "sylva/core/param_table.hpp"
 #include "sylva/core/point_cloud.hpp"
+#include "sylva/core/stage_timings.hpp"
 
 namespace sylva::terrain {
 
@@ -83,7 +85,9 @@ struct CloudSegmentationParams {
   double graphK = 1.0;         // metres x vertices
   int graphMinSize = 100;
   double featureWeight = 0.5;  // metres per unit of mean absolute feature difference
-  void validate() const;       // throws sylva::Error("segmentation.<field>", ...)
+  // Throws sylva::Error("<prefix>.<field>", ...).
+  void validate(const std::string& prefix = "segmentation") const;
+  static const ParamTable<CloudSegmentationParams>& table();
 };
 
 // Where the per-point eigen-features and the conditional statistics take their neighbours.
@@ -113,8 +117,7 @@ struct StructureFeatureParams {
   bool ndvier = false;      // organised clouds only (throws otherwise)
   // Density normalisation (unorganised clouds only; organised scans keep their grid): every
   // feature is computed on the centroids of the usable points in cubes of voxelSize metres, and
-  // each point takes its voxel's row. 0 = off (features on the points themselves, the behaviour
-  // before session 3).
+  // each point takes its voxel's row. 0 = off (features on the points themselves).
   float voxelSize = 0.1f;
   // Large-context scales: eigen-features at these radii over the centroids of a coarser voxel
   // grid (contextVoxel metres, built from the working points), inherited by every working point
@@ -124,22 +127,25 @@ struct StructureFeatureParams {
   bool neighbourCounts = false;  // logn_r columns (density-dependent; off: they hurt across files)
   bool segmentShape = false;     // seg_* columns (whole-segment statistics; off: they cost recall)
   bool heightContext = false;    // top, rel_height columns (below)
-  void validate() const;         // throws sylva::Error("features.<field>", ...)
+  // Throws sylva::Error("<prefix>.<field>", ...), e.g. "features.segmentation.knn"; inside a
+  // StructureClassifierParams the prefix is "structure.features".
+  void validate(const std::string& prefix = "features") const;
 
+  // The parameter table (core/param_table.hpp): camelCase keys, ranges, docs. toJson writes it;
+  // fromJson reads it and also documents written with the snake_case keys of earlier versions
+  // (those take the earlier defaults for options they predate), then validates.
+  static const ParamTable<StructureFeatureParams>& table();
   nlohmann::json toJson() const;
   static StructureFeatureParams fromJson(const nlohmann::json& j, const std::string& subject);
 };
 
 std::vector<std::string> structureFeatureNames(const StructureFeatureParams& params);
 
-// Milliseconds per stage of one computeStructureFeatures call (wall clock).
-struct StageTimes {
-  double prepare = 0, eigen = 0, segmentation = 0, conditional = 0, segmentStats = 0, ground = 0,
-         context = 0, ndvier = 0;
-  double total() const {
-    return prepare + eigen + segmentation + conditional + segmentStats + ground + context + ndvier;
-  }
-};
+// The stages of one computeStructureFeatures call, in this order (wall clock; a stage the
+// parameters switch off, e.g. "ndvier" or the grid mode's "context", stays "not run").
+inline constexpr const char* kStructureStages[] = {"prepare",     "eigen_multiscale", "segmentation",
+                                                   "conditional", "ground",           "segment_stats",
+                                                   "context",     "ndvier"};
 
 struct StructureFeatures {
   cv::Mat matrix;                     // N x D CV_32F, NaN where undefined
@@ -150,7 +156,7 @@ struct StructureFeatures {
   // voxelSize > 0, else the point itself), so identical rows need classifying once; -1 = unusable
   std::vector<std::int32_t> representative;
   int segmentCount = 0;
-  StageTimes times;
+  StageTimings times;  // kStructureStages
 };
 
 StructureFeatures computeStructureFeatures(const PointCloud& cloud, const StructureFeatureParams& params);

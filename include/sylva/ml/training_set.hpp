@@ -15,7 +15,7 @@
 
 namespace sylva::ml {
 
-struct Dataset {
+struct TrainingSet {
   cv::Mat features;                       // N x D, CV_32F or CV_64F
   std::vector<int> labels;                // N class indices
   std::vector<std::string> classNames;    // K >= 2 names
@@ -34,7 +34,7 @@ struct Dataset {
   std::vector<std::size_t> classCounts() const;
 
   // The rows listed in `rows` (in that order), with the same names.
-  Dataset subset(const std::vector<int>& rows) const;
+  TrainingSet subset(const std::vector<int>& rows) const;
 
   // Column names, generated as "f0", "f1", ... when featureNames is empty.
   std::vector<std::string> resolvedFeatureNames() const;

@@ -1,4 +1,4 @@
-#include "sylva/ml/dataset.hpp"
+#include "sylva/ml/training_set.hpp"
 
 #include <cmath>
 
@@ -22,7 +22,7 @@ void checkFinite(const cv::Mat& m, const std::vector<std::string>& names,
 
 }  // namespace
 
-void Dataset::validate(const std::string& subject, bool requireAllClasses) const {
+void TrainingSet::validate(const std::string& subject, bool requireAllClasses) const {
   if (classNames.size() < 2)
     throw Error(subject, "need at least 2 class names, found " + std::to_string(classNames.size()));
   if (features.empty()) throw Error(subject, "no samples");
@@ -50,15 +50,15 @@ void Dataset::validate(const std::string& subject, bool requireAllClasses) const
   }
 }
 
-std::vector<std::size_t> Dataset::classCounts() const {
+std::vector<std::size_t> TrainingSet::classCounts() const {
   std::vector<std::size_t> counts(classNames.size(), 0);
   for (int l : labels)
     if (l >= 0 && l < classCount()) ++counts[static_cast<std::size_t>(l)];
   return counts;
 }
 
-Dataset Dataset::subset(const std::vector<int>& rows) const {
-  Dataset out;
+TrainingSet TrainingSet::subset(const std::vector<int>& rows) const {
+  TrainingSet out;
   out.classNames = classNames;
   out.featureNames = featureNames;
   out.features.create(static_cast<int>(rows.size()), features.cols, features.type());
@@ -72,7 +72,7 @@ Dataset Dataset::subset(const std::vector<int>& rows) const {
   return out;
 }
 
-std::vector<std::string> Dataset::resolvedFeatureNames() const {
+std::vector<std::string> TrainingSet::resolvedFeatureNames() const {
   if (!featureNames.empty()) return featureNames;
   std::vector<std::string> names;
   names.reserve(static_cast<std::size_t>(features.cols));
