@@ -365,4 +365,18 @@ json toJson(const spectral::IndexParams& p) {
           {"vinorm_texpo", p.viNormTexpo}};
 }
 
+void requireSensors(const Frame& frame, SensorSet needed) {
+  const SensorSet has = frame.sensors();
+  if ((has & needed) == needed) return;
+  throw Error(frame.id.empty() ? "frame" : frame.id,
+              "needs " + toString(needed) + " (frame has " + (has.empty() ? "nothing" : toString(has)) + ")");
+}
+
+VegetationDetection Detector::detectFrame(const Frame& frame) const {
+  requireSensors(frame, sensors());
+  const CameraImage* camera = frame.camera();
+  if (camera == nullptr) throw Error(frame.id.empty() ? "frame" : frame.id, "needs camera (frame has none)");
+  return detect(camera->image);
+}
+
 }  // namespace sylva::vegetation

@@ -4,6 +4,12 @@
 //
 // Contract
 // - detect() is const and thread-safe; one virtual call per image (never per pixel).
+// - Multi-sensor frames (core/frame.hpp): sensors() declares the parts of a Frame a detector needs
+//   (default: Sensor::Camera); detectFrame(frame) receives them. The default detectFrame runs
+//   detect() on the frame's first camera image, so image-only detectors need nothing else. A
+//   detector that needs more (camera + lidar, PMD) overrides both. detectFrame throws
+//   sylva::Error(frame id, "needs ... (frame has ...)") when a declared part is missing;
+//   requireSensors(frame, set) is that check for overriding detectors.
 // - VegetationDetection::mask is CV_8UC1 of the image size, 0 / 255 (255 = vegetation).
 //   score is optional (empty or CV_32FC1, NaN where undefined). debug holds named intermediate
 //   products: masks (CV_8UC1, 0/255) and maps (CV_32FC1, shown over [lo, hi], NaN-aware).
@@ -47,6 +53,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include "sylva/core/frame.hpp"
 #include "sylva/core/multispectral_image.hpp"
 #include "sylva/spectral/indices.hpp"
 #include "sylva/vegetation/index_detector.hpp"
@@ -77,7 +84,14 @@ class Detector {
   // The parameters as JSON (for reports); {"method": "index" | "seed" | "spreading", ...}.
   virtual nlohmann::json parameters() const = 0;
   virtual VegetationDetection detect(const MultispectralImage& image) const = 0;
+
+  // What a frame must hold for detectFrame (loaders ask io::loadFrame for exactly this).
+  virtual SensorSet sensors() const { return Sensor::Camera; }
+  virtual VegetationDetection detectFrame(const Frame& frame) const;
 };
+
+// Throws sylva::Error(frame.id or "frame", ...) unless frame.sensors() contains every member of `needed`.
+void requireSensors(const Frame& frame, SensorSet needed);
 
 // What a spec does not say: index parameters (index and seed methods), spreading parameters
 // (the spreading method; it keeps its own SpreadingParams::indexParams).
