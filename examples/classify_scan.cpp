@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
     std::size_t total = 0;
     for (std::size_t n : count) total += n;
     std::printf("%s %s: %zu points classified in %.0f ms\n", dataset.kind.c_str(), item->id.c_str(), total,
-                result.totalMs());
+                result.timings.totalMs());
     for (std::size_t c = 0; c < names.size(); ++c)
       std::printf("  %-10s %6.1f %%\n", names[c].c_str(), total ? 100.0 * count[c] / total : 0.0);
     if (scored > 0) std::printf("  agreement with the labels: %.1f %% of %zu points\n", 100.0 * agree / scored, scored);
