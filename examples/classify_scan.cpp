@@ -1,5 +1,5 @@
-// Example 2: classify a lidar scan into the classes of a structure model (scatter / linear /
-// surface, ch. 8) trained with `sylva train structure`.
+// Example 2: classify a lidar scan into the classes of a cloud model (structure: scatter / linear /
+// surface, ch. 8; or the Lalonde baseline) trained with `sylva train structure`.
 //
 //   example_classify_scan MODEL.json DATASET_SPEC [ITEM_ID]
 //
@@ -10,13 +10,16 @@
 // the model's label grouping.
 #include <cstdio>
 #include <exception>
+#include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "sylva/core/error.hpp"
+#include "sylva/io/file_set.hpp"
 #include "sylva/io/frame_dataset.hpp"
 #include "sylva/io/sweep_range_image.hpp"
-#include "sylva/terrain/structure_classifier.hpp"
+#include "sylva/terrain/cloud_classifier.hpp"
 
 int main(int argc, char** argv) {
   if (argc < 3 || argc > 4) {
@@ -24,7 +27,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const sylva::terrain::StructureClassifier model = sylva::terrain::StructureClassifier::load(argv[1]);
+    // Any cloud model (structure or lalonde): the document and its companion files beside it.
+    const std::filesystem::path modelPath(argv[1]);
+    const std::unique_ptr<sylva::terrain::CloudClassifier> model = sylva::terrain::loadCloudClassifier(
+        sylva::io::readJsonFile(modelPath),
+        [&](const std::string& name) { return sylva::io::readFileBytes(modelPath.parent_path() / name); },
+        modelPath.string());
 
     // List the dataset (file names only), pick the item, load only its lidar and point labels.
     const sylva::io::FrameDataset dataset = sylva::io::openFrameDataset(argv[2]);
@@ -42,7 +50,7 @@ int main(int argc, char** argv) {
     sylva::PointCloud cloud = scan->cloud;
     if (scan->order == sylva::ScanOrder::OusterColumnMajor) cloud = sylva::io::rangeImageOf(*scan).organised;
 
-    const sylva::terrain::CloudClassification result = model.classify(cloud);
+    const sylva::terrain::CloudClassification result = model->classify(cloud);
     const auto& names = result.classNames;
     std::vector<std::size_t> count(names.size(), 0);
     std::size_t agree = 0, scored = 0;
@@ -51,7 +59,7 @@ int main(int argc, char** argv) {
       if (c < 0) continue;  // no return / no decision
       ++count[static_cast<std::size_t>(c)];
       if (!cloud.hasLabels()) continue;
-      const int truth = model.grouping().classOf(cloud.labels[i]);
+      const int truth = model->grouping().classOf(cloud.labels[i]);
       if (truth < 0) continue;  // ignored or unmapped ids are not scored
       ++scored;
       agree += truth == c ? 1 : 0;
@@ -59,7 +67,7 @@ int main(int argc, char** argv) {
     std::size_t total = 0;
     for (std::size_t n : count) total += n;
     std::printf("%s %s: %zu points classified in %.0f ms\n", dataset.kind.c_str(), item->id.c_str(), total,
-                result.totalMs());
+                result.timings.totalMs());
     for (std::size_t c = 0; c < names.size(); ++c)
       std::printf("  %-10s %6.1f %%\n", names[c].c_str(), total ? 100.0 * count[c] / total : 0.0);
     if (scored > 0) std::printf("  agreement with the labels: %.1f %% of %zu points\n", 100.0 * agree / scored, scored);

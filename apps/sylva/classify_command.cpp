@@ -19,6 +19,7 @@
 #include "run_report.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/io/atomic_write.hpp"
+#include "sylva/io/file_set.hpp"
 #include "sylva/io/point_cloud_io.hpp"
 
 namespace sylva::cli {
@@ -37,7 +38,7 @@ struct ClassifyCloudOptions {
 };
 
 // Classifies one cloud and writes its .label, .ply and (organised) _classes.png all or nothing.
-nlohmann::json classifyOne(const CloudModel& model, const std::string& id, const PointCloud& cloud,
+nlohmann::json classifyOne(const terrain::CloudClassifier& model, const std::string& id, const PointCloud& cloud,
                            io::CloudLayout layout, const std::filesystem::path& out, bool writePly,
                            std::vector<std::pair<std::string, std::filesystem::path>>& outputs) {
   cv::Mat cells;
@@ -80,9 +81,9 @@ nlohmann::json classifyOne(const CloudModel& model, const std::string& id, const
   writeAllOrNothing(products);
   nlohmann::json stages = nlohmann::json::object();
   std::vector<std::pair<std::string, std::optional<double>>> stageList;
-  for (const auto& [name, ms] : res.stageMs) {
-    stages[name] = ms;
-    stageList.emplace_back(name, ms);
+  for (const auto& stage : res.timings.stages()) {
+    stages[stage.name] = stage.ms.value_or(0.0);
+    stageList.emplace_back(stage.name, stage.ms);
   }
   nlohmann::json perClass = nlohmann::json::object();
   for (std::size_t k = 0; k < counts.size(); ++k) perClass[res.classNames[k]] = counts[k];
@@ -96,7 +97,7 @@ void runClassify(const ClassifyCloudOptions& o, Context& ctx) {
   // A folder written by `sylva train structure --out DIR` holds DIR/model.json.
   const std::filesystem::path modelFile =
       std::filesystem::is_directory(o.model) ? std::filesystem::path(o.model) / "model.json" : std::filesystem::path(o.model);
-  const CloudModel model = CloudModel::load(modelFile, o.method);
+  const std::unique_ptr<terrain::CloudClassifier> model = loadCloudModel(modelFile, o.method);
   struct Item {
     std::string id;
     std::filesystem::path path;
@@ -124,7 +125,7 @@ void runClassify(const ClassifyCloudOptions& o, Context& ctx) {
   }
   const std::map<std::string, nlohmann::json> finished =
       prepareOutputFolder(o.out, o.rerun, "classify cloud").finishedItems(o.out);
-  const io::LabelGrouping& g = model.grouping();
+  const LabelGrouping& g = model->grouping();
   nlohmann::json classes = nlohmann::json::array();
   for (const auto& c : g.classes) classes.push_back(c.name);
   RunReport report("classify cloud", o.out);
@@ -147,8 +148,8 @@ void runClassify(const ClassifyCloudOptions& o, Context& ctx) {
       const PointCloud cloud = it.fromDataset ? io::loadCloudItem(it.dsItem) : io::readPointCloud(it.path);
       if (cloud.size() == 0) throw Error(it.path.string(), "empty point cloud (0 points): nothing to classify");
       std::vector<std::pair<std::string, std::filesystem::path>> outputs;
-      nlohmann::json j = classifyOne(model, it.id, cloud, layout, o.out, !o.noPly, outputs);
-      for (const auto& stage : j["timings"]["stages"]) report.addStage(stage["name"].get<std::string>(), stage["ms"].get<double>());
+      nlohmann::json j = classifyOne(*model, it.id, cloud, layout, o.out, !o.noPly, outputs);
+      for (const auto& stage : j["timings"]["stages"]) report.addStage(stage["name"].get<std::string>(), stage["ms"].is_null() ? std::nullopt : std::optional<double>(stage["ms"].get<double>()));
       report.addItem(it.id, std::move(j), outputs);
     } catch (const Interrupted&) {
       report.markInterrupted();

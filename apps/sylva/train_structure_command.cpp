@@ -13,6 +13,8 @@
 #include "output_folder.hpp"
 #include "run_report.hpp"
 #include "sylva/core/error.hpp"
+#include "sylva/terrain/lalonde_classifier.hpp"
+#include "sylva/terrain/structure_classifier.hpp"
 
 namespace sylva::cli {
 namespace {
@@ -103,7 +105,11 @@ void runTrain(const TrainStructureOptions& o, Context& ctx) {
   };
   if (o.method == "structure") {
     terrain::StructureClassifierParams p;
-    p.learner = terrain::parseStructureLearner(o.classifier);
+    try {
+      p.learner = terrain::parseStructureLearner(o.classifier);
+    } catch (const Error& e) {
+      throw Error("--classifier", e.problem());  // the library names the parameter, the user typed the flag
+    }
     p.maxSamplesPerClass = o.samplesPerClass;
     p.seed = o.seed;
     p.forest.seed = o.seed;
@@ -121,7 +127,7 @@ void runTrain(const TrainStructureOptions& o, Context& ctx) {
     terrain::StructureClassifier sc(p);
     sc.train(clouds, grouping, report);
     throwIfInterrupted();
-    sc.save(modelPath);
+    saveCloudModel(sc, modelPath);
   } else if (o.method == "lalonde") {
     terrain::LalondeParams p;
     p.seed = o.seed;
@@ -129,7 +135,7 @@ void runTrain(const TrainStructureOptions& o, Context& ctx) {
     terrain::LalondeClassifier lc(p);
     lc.train(clouds, grouping, report);
     throwIfInterrupted();
-    lc.save(modelPath);
+    saveCloudModel(lc, modelPath);
   } else {
     throw Error("--method", "expected structure or lalonde, got '" + o.method + "'");
   }

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "sylva/core/error.hpp"
-#include "text_detail.hpp"
+#include "sylva/core/text.hpp"
 
 namespace sylva {
 namespace {
@@ -46,7 +46,7 @@ SensorSet parseSensorSet(std::string_view list) {
   std::string_view rest = list;
   while (true) {
     const std::size_t comma = rest.find(',');
-    const std::string name = detail::toLowerAscii(trimSpaces(rest.substr(0, comma)));
+    const std::string name = toLowerAscii(trimSpaces(rest.substr(0, comma)));
     if (name == "all") {
       out |= SensorSet::all();
     } else {

@@ -11,8 +11,8 @@
 #include <utility>
 
 #include "sylva/core/error.hpp"
+#include "sylva/core/text.hpp"
 #include "sylva/spectral/threshold.hpp"
-#include "../core/text_detail.hpp"
 
 namespace sylva::vegetation {
 namespace {
@@ -302,7 +302,7 @@ std::string detectorSpecSummary() {
 }
 
 std::unique_ptr<Detector> makeDetector(std::string_view spec, const DetectorConfig& config) {
-  const std::string s = detail::toLowerAscii(spec);
+  const std::string s = toLowerAscii(spec);
   if (s.empty()) badSpec(spec, "empty method spec");
   if (s.rfind("index:", 0) == 0) return makeIndexSpec(spec, s.substr(6), config);
   if (s == "seed" || s.rfind("seed@", 0) == 0) return makeSeedSpec(spec, s.substr(4), config);
@@ -363,6 +363,20 @@ json toJson(const spectral::IndexParams& p) {
           {"mndvi_epsilon", p.mndviEpsilon},
           {"mndvi_full_scale", p.mndviFullScale},
           {"vinorm_texpo", p.viNormTexpo}};
+}
+
+void requireSensors(const Frame& frame, SensorSet needed) {
+  const SensorSet has = frame.sensors();
+  if ((has & needed) == needed) return;
+  throw Error(frame.id.empty() ? "frame" : frame.id,
+              "needs " + toString(needed) + " (frame has " + (has.empty() ? "nothing" : toString(has)) + ")");
+}
+
+VegetationDetection Detector::detectFrame(const Frame& frame) const {
+  requireSensors(frame, sensors());
+  const CameraImage* camera = frame.camera();
+  if (camera == nullptr) throw Error(frame.id.empty() ? "frame" : frame.id, "needs camera (frame has none)");
+  return detect(camera->image);
 }
 
 }  // namespace sylva::vegetation
