@@ -151,7 +151,7 @@ void registerDatasetCommand(CLI::App& app, Context& ctx) {
       "Examples:\n"
       "  sylva dataset info --dataset semantickitti:../shared/data/semantickitti-mini --split test@group\n"
       "  sylva dataset info --dataset camvid:../shared/data/camvid --split subset=train\n"
-      "  sylva dataset info --dataset sim:runs --check --sensors camera,pmd");
+      "  sylva dataset info --dataset sim:DIR --check --sensors camera,pmd");
   cmd->callback([o, &ctx] { runDatasetInfo(*o, ctx); });
 }
 

@@ -178,7 +178,7 @@ struct Written {
 Written relightItems(const io::Dataset& ds, std::size_t count, const std::vector<RelightEffect>& effects,
                      const synth::RelightParams& base, const RelightOptions& o, const fs::path& tmp, Context& ctx) {
   Written w;
-  Progress progress(count, ctx.quiet, "images");
+  Progress progress(count, ctx, "images");
   for (std::size_t i = 0; i < count; ++i) {
     const io::DatasetItem& item = ds.items[i];
     try {

@@ -13,7 +13,7 @@
 
 #include "sylva/core/error.hpp"
 #include "sylva/vegetation/spreading_detector.hpp"
-#include "../core/text_detail.hpp"
+#include "sylva/core/text.hpp"
 
 namespace sylva::vegetation {
 namespace {
@@ -132,7 +132,7 @@ int parseInt(const std::string& key, std::string_view text) {
 }
 
 bool parseBool(const std::string& key, std::string_view text) {
-  const std::string s = detail::toLowerAscii(text);
+  const std::string s = toLowerAscii(text);
   if (s == "true" || s == "1" || s == "yes" || s == "on") return true;
   if (s == "false" || s == "0" || s == "no" || s == "off") return false;
   throw Error(subjectOf(key), "expected true or false, got '" + std::string(text) + "'");
@@ -140,7 +140,7 @@ bool parseBool(const std::string& key, std::string_view text) {
 
 template <class E>
 void parseEnum(const std::string& key, const EnumField<E>& f, std::string_view text) {
-  const std::string s = detail::toLowerAscii(text);
+  const std::string s = toLowerAscii(text);
   std::string known;
   for (const auto& [name, v] : f.names) {
     if (name == s) {

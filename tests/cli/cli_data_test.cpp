@@ -15,8 +15,7 @@ TEST_F(CliData, CwfidNdviDetectThenEvalReachesIouFloor) {
   const CliResult d = run({"detect", "vegetation", "--dataset", spec, "--method", "index", "--index", "ndvi",
                            "--threshold", "0.3", "--out", path("OUT"), "--quiet"});
   ASSERT_EQ(d.code, 0) << d.err;
-  const CliResult e = run({"eval", "vegetation", "--dataset", spec, "--pred", path("OUT"), "--out",
-                           path("OUT/eval.json")});
+  const CliResult e = run({"eval", "vegetation", "--dataset", spec, "--pred", path("OUT"), "--out", path("OUT")});
   ASSERT_EQ(e.code, 0) << e.err;
   const nlohmann::json ev = readJson(path("OUT/eval.json"));
   EXPECT_EQ(ev["count"].get<int>(), 40);

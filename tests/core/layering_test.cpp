@@ -42,8 +42,9 @@ const std::vector<Allowed> kAllowed = {
     {"include/sylva/vegetation/spreading_detector.hpp", "sylva/io/dataset.hpp",
      "spreading training still takes an io::Dataset; the spreading files are being reworked on their "
      "own branch, which switches training to (input, truth) samples / a loader callback"},
-    {"src/vegetation/spreading_params.cpp", "../core/text_detail.hpp",
-     "the same spreading rework replaces it by the public sylva/core/text.hpp"},
+    {"include/sylva/vegetation/spreading_colour_index.hpp", "sylva/io/dataset.hpp",
+     "learning the RGB-only colour index takes io::DatasetItem training items, like the spreading "
+     "weight and threshold learners above; the same switch to (input, truth) samples removes both"},
 };
 
 std::string readText(const fs::path& p) {
