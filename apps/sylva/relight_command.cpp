@@ -27,6 +27,9 @@
 
 #include "cli_util.hpp"
 #include "command.hpp"
+#include "interrupt.hpp"
+#include "output_folder.hpp"
+#include "run_report.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/io/atomic_write.hpp"
 #include "sylva/io/band_layout.hpp"
@@ -48,6 +51,7 @@ struct RelightOptions {
   std::string out;
   std::string transfer = "auto";
   int limit = 0;
+  RerunOptions rerun;  // --overwrite only: the output is one unit, written whole or not at all
 };
 
 std::string knownEffects() {
@@ -148,14 +152,19 @@ std::uint64_t itemSeed(std::uint64_t seed, const std::string& id, RelightEffect 
   return synth::splitmix64(synth::splitmix64(seed) ^ h ^ (static_cast<std::uint64_t>(effect) + 1) * 0x9E3779B97F4A7C15ull);
 }
 
-// --out may be replaced only when it is absent, empty or an earlier relight output.
-void checkReplaceable(const fs::path& out) {
+// --out may be written when it is absent or empty, and replaced (as a whole: a relight output is
+// one unit) only when it is an earlier relight output and --overwrite says so (docs/cli.md "Reruns").
+void checkReplaceable(const fs::path& out, bool overwrite) {
   std::error_code ec;
   if (!fs::exists(out, ec)) return;
   if (!fs::is_directory(out, ec)) throw Error(out.string(), "exists and is not a folder");
-  if (fs::is_empty(out, ec) || fs::exists(out / "relight.json", ec)) return;
-  throw Error(out.string(), "folder exists and is not a sylva relight output (no relight.json); "
-                            "choose another --out or remove it");
+  if (fs::is_empty(out, ec)) return;
+  if (!fs::exists(out / "relight.json", ec))
+    throw Error(out.string(), "folder exists and is not a sylva relight output (no relight.json); "
+                              "choose another --out or remove it");
+  if (!overwrite)
+    throw Error(out.string(), "holds an earlier sylva relight output; give --overwrite to replace it, or "
+                              "choose another --out");
 }
 
 nlohmann::json paramsJson(const synth::RelightParams& p) {
@@ -173,6 +182,8 @@ struct Written {
   std::map<RelightEffect, std::vector<io::DatasetItem>> perEffect;
   std::vector<io::DatasetItem> all;
   std::size_t skipped = 0;
+  std::vector<std::string> doneIds;
+  std::vector<std::pair<std::string, std::string>> failed;  // (id, error line)
 };
 
 Written relightItems(const io::Dataset& ds, std::size_t count, const std::vector<RelightEffect>& effects,
@@ -181,6 +192,9 @@ Written relightItems(const io::Dataset& ds, std::size_t count, const std::vector
   Progress progress(count, ctx, "images");
   for (std::size_t i = 0; i < count; ++i) {
     const io::DatasetItem& item = ds.items[i];
+    // Roll back on an interrupt: the caller removes the temporary folder, nothing reaches --out.
+    throwIfInterrupted("stopped after " + std::to_string(i) + " of " + std::to_string(count) +
+                       " image(s); nothing was written (relight writes its output only when complete)");
     try {
       const MultispectralImage image = io::loadItemImage(item);
       if (!item.truth.empty()) io::loadItemTruth(item, image.size());  // readable and the right size
@@ -210,8 +224,9 @@ Written relightItems(const io::Dataset& ds, std::size_t count, const std::vector
         w.all.push_back(std::move(combined));
         w.perEffect[e].push_back(std::move(out));
       }
+      w.doneIds.push_back(item.id);
     } catch (const std::exception& e) {
-      reportItemError(ctx, item.files, e);
+      w.failed.emplace_back(item.id, reportItemError(ctx, item.files, e));
       ++w.skipped;
     }
     progress.step(item.id);
@@ -229,7 +244,7 @@ void runRelight(const RelightOptions& o, Context& ctx) {
   const fs::path out = fs::path(o.out).lexically_normal();
   if (out.empty() || out.filename().empty() || out.filename() == "." || out.filename() == "..")
     throw Error("--out", "needs a folder name, got '" + o.out + "'");
-  checkReplaceable(out);
+  checkReplaceable(out, o.rerun.overwrite);
   const io::Dataset ds = io::openDataset(o.dataset);
   const std::size_t count =
       o.limit > 0 ? std::min(ds.items.size(), static_cast<std::size_t>(o.limit)) : ds.items.size();
@@ -265,6 +280,17 @@ void runRelight(const RelightOptions& o, Context& ctx) {
     }
     io::writeJsonAtomic(tmp / "relight.json", report);
 
+    // The shared run report (docs/report.schema.json), paths relative to the folder it ends up in.
+    RunReport run("relight", tmp);
+    run.parameters() = {{"dataset", ds.spec},   {"effects", o.effects}, {"seed", o.seed},
+                        {"transfer", o.transfer}, {"limit", o.limit},   {"relight", paramsJson(params)}};
+    run.setPlanned(count);
+    for (const std::string& id : w.doneIds) run.addItem(id, nlohmann::json::object());
+    for (const auto& [id, error] : w.failed) run.addFailedItem(id, error);
+    run.addFilesUnder(tmp);
+    run.write();
+    finishBatch(ctx, run);
+
     // Everything is written: swap it in.
     fs::remove_all(out);
     fs::rename(tmp, out);
@@ -294,16 +320,19 @@ void registerRelightCommand(CLI::App& app, Context& ctx) {
       ->delimiter(',');
   cmd->add_option("--seed", opts->seed, "Random seed (shapes and noise per item derive from it and the item id)")
       ->capture_default_str();
-  cmd->add_option("--out", opts->out, "Output folder (replaced when it holds an earlier relight output)")->required();
+  cmd->add_option("--out", opts->out, "Output folder (an earlier relight output there is replaced only with --overwrite)")->required();
   cmd->add_option("--transfer", opts->transfer,
                   "Transfer curve of the input files: linear, srgb, or auto (linear when the image has NIR, "
                   "srgb for RGB-only)")
       ->capture_default_str();
   cmd->add_option("--limit", opts->limit, "Re-light only the first N items (by id); 0 = all")->capture_default_str();
+  addRerunOptions(*cmd, opts->rerun, /*canResume=*/false);
   cmd->footer(
       "Writes OUT/<group>/ (band files, truth copied byte for byte, manifest.csv) per effect, where\n"
       "group is the lighting group of Table 6.1 (good, under-exposure, over-exposure, shadow, shining),\n"
-      "OUT/manifest.csv over all effects (ids <group>_<id>) and OUT/relight.json. The same seed gives\n"
+      "OUT/manifest.csv over all effects (ids <group>_<id>), OUT/relight.json (the effect models'\n"
+      "parameters) and OUT/report.json (the shared run report). Everything is built in a hidden\n"
+      "sibling folder and renamed into place at the end; an interrupt removes it (exit 130). The same seed gives\n"
       "bit-identical output. Effect models and parameters: docs/methods.md, \"sylva relight\".\n"
       "A bad item is one 'sylva: error:' line and is skipped (exit 2); a bad option or dataset is one\n"
       "line, exit 1, and nothing is written.\n\n"
@@ -311,7 +340,7 @@ void registerRelightCommand(CLI::App& app, Context& ctx) {
       "  sylva relight --dataset cwfid:../shared/data/cwfid --effects under,over,shadow,shining --seed 1 --out relit\n"
       "  sylva relight --dataset cwfid:../shared/data/cwfid --effects all --strength under=0.2,over=3 --limit 4 "
       "--out relit-small\n"
-      "  sylva eval vegetation --dataset csv:relit/manifest.csv --methods index:ndvi@0.3 --out relit/eval.json");
+      "  sylva eval vegetation --dataset csv:relit/manifest.csv --methods index:ndvi@0.3 --out relit");
   cmd->callback([opts, &ctx] { runRelight(*opts, ctx); });
 }
 

@@ -259,6 +259,21 @@ TEST_F(CliContract, ErrorsSayHowToFixThem) {
   for (unsigned char c : lines[0]) EXPECT_TRUE(c >= 0x20 && c != 0x7f) << r.err;
 }
 
+// An output folder that cannot be made (its parent is a regular file: this holds even for root,
+// for whom permission bits do not) fails at once, in one line naming it, before any item runs.
+TEST_F(CliContract, AnUnusableOutputFolderFailsBeforeAnyItem) {
+  const auto files = writeRgbNir("a");
+  std::ofstream(path("plain.txt")) << "a file, not a folder";
+  const std::string out = path("plain.txt") + "/OUT";
+  const CliResult r = run({"detect", "vegetation", "--input", files[0], files[1], "--layout", "rgb+nir", "--out", out});
+  EXPECT_EQ(r.code, 1) << r.err;
+  const auto lines = r.errorLines();
+  ASSERT_EQ(lines.size(), 1u) << r.err;
+  EXPECT_NE(lines[0].find("plain.txt"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("[1/"), std::string::npos) << "an item ran before the folder was checked: " << r.err;
+  EXPECT_EQ(r.err.find("cannot encode"), std::string::npos) << r.err;
+}
+
 // --- 5. one id rule -----------------------------------------------------------------------------
 
 TEST_F(CliContract, InputFilesGetTheDatasetId) {

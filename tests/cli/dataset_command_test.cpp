@@ -48,7 +48,7 @@ TEST_F(DatasetCli, BadSpecAndBadSplitFailWithOneLine) {
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("dataset folder not found"), std::string::npos) << r.err;
   r = run({"dataset", "info", "--dataset", "kitti:" + path("."), "--split", "train@azimuth"});
-  EXPECT_EQ(r.code, 1);
+  EXPECT_EQ(r.code, 64);  // a bad option value is a usage error (docs/cli.md "Exit codes")
   EXPECT_NE(r.err.find("sylva: error: --split: "), std::string::npos) << r.err;
   EXPECT_EQ(r.errorLines().size(), 1u) << r.err;
 }

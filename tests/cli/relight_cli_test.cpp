@@ -125,9 +125,10 @@ TEST_F(RelightCli, SameSeedSameBytesOtherSeedOtherBytesAndEvalReadsIt) {
                 .code,
             0);
   auto a = tree(path("a")), b = tree(path("b")), c = tree(path("c"));
-  a.erase("relight.json");
-  b.erase("relight.json");
-  c.erase("relight.json");
+  for (auto* t : {&a, &b, &c}) {  // the reports carry timestamps and timings; the data must not differ
+    t->erase("relight.json");
+    t->erase("report.json");
+  }
   EXPECT_EQ(a, b);
   EXPECT_NE(a, c);
   EXPECT_EQ(a.count("under-exposure/a_rgb.png") + a.count("under-exposure/a_nir.png"), 2u);
@@ -155,10 +156,15 @@ TEST_F(RelightCli, SixteenBitInputStaysSixteenBit) {
   EXPECT_EQ(cv::mean(img.band(Band::Nir))[0], 65535.0);              // 2.5 x 40000 clips
 }
 
-TEST_F(RelightCli, ReplacesAnEarlierOutputButNoOtherFolder) {
+TEST_F(RelightCli, ReplacesAnEarlierOutputOnlyWithOverwriteAndNoOtherFolder) {
   const std::string spec = writeTwoItemDataset();
   ASSERT_EQ(run({"relight", "--dataset", spec, "--effects", "under,over", "--out", path("o"), "-q"}).code, 0);
-  ASSERT_EQ(run({"relight", "--dataset", spec, "--effects", "shadow", "--out", path("o"), "-q"}).code, 0);
+  const CliResult refused = run({"relight", "--dataset", spec, "--effects", "shadow", "--out", path("o"), "-q"});
+  EXPECT_EQ(refused.code, 1);
+  EXPECT_NE(refused.err.find("--overwrite"), std::string::npos) << refused.err;
+  EXPECT_TRUE(fs::exists(path("o") + "/under-exposure/manifest.csv"));  // the refused run changed nothing
+  ASSERT_EQ(run({"relight", "--dataset", spec, "--effects", "shadow", "--out", path("o"), "--overwrite", "-q"}).code, 0);
+  EXPECT_TRUE(fs::exists(path("o") + "/report.json"));
   EXPECT_FALSE(fs::exists(path("o") + "/under-exposure"));
   EXPECT_TRUE(fs::exists(path("o") + "/shadow/manifest.csv"));
   fs::create_directories(path("mine"));
@@ -172,12 +178,14 @@ TEST_F(RelightCli, ReplacesAnEarlierOutputButNoOtherFolder) {
 
 TEST_F(RelightCli, BadInputIsOneErrorLineAndNoOutput) {
   const std::string spec = writeTwoItemDataset();
+  // A missing dataset is a failure (exit 1); a bad option value is a usage error (exit 64, docs/cli.md).
   struct Case {
     std::vector<std::string> args;
     std::string needle;
+    int code = 64;
   };
   const std::vector<Case> cases = {
-      {{"--dataset", "cwfid:" + path("nowhere")}, "folder not found"},
+      {{"--dataset", "cwfid:" + path("nowhere")}, "folder not found", 1},
       {{"--dataset", spec, "--effects", "under,sunset"}, "unknown effect 'sunset' (known: good, under, over, shadow, "
                                                          "shining, all)"},
       {{"--dataset", spec, "--strength", "under=1.5"}, "--strength: under (underGain): must be in (0, 1)"},
@@ -191,7 +199,7 @@ TEST_F(RelightCli, BadInputIsOneErrorLineAndNoOutput) {
     args.insert(args.end(), c.args.begin(), c.args.end());
     args.insert(args.end(), {"--out", path("out"), "-q"});
     const CliResult r = run(args);
-    EXPECT_EQ(r.code, 1) << c.needle;
+    EXPECT_EQ(r.code, c.code) << c.needle;
     ASSERT_EQ(r.errorLines().size(), 1u) << r.err;
     EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(path("out"))) << c.needle;

@@ -91,6 +91,8 @@ TEST_F(ReportSchema, EveryCommandWritesTheSchema) {
   c.check(path("synth/report.json"), "synth");
   ok(run({"synth", "scene", "--preset", "campus", "--sensors", "camera", "--size", "48x32", "--out", path("scene"), "-q"}));
   c.check(path("scene/report.json"), "synth scene");
+  ok(run({"relight", "--dataset", ds, "--effects", "under,shadow", "--out", path("relit"), "-q"}));
+  c.check(path("relit/report.json"), "relight");
   ok(run({"demo", "--size", "48x32", "--out", path("demo"), "-q"}));
   c.check(path("demo/report.json"), "demo");
   c.check(path("demo/eval.json"), "demo");
