@@ -274,6 +274,24 @@ TEST_F(CliContract, AnUnusableOutputFolderFailsBeforeAnyItem) {
   EXPECT_EQ(r.err.find("cannot encode"), std::string::npos) << r.err;
 }
 
+// A grid (organised-scan) model given the same RELLIS scan as a plain, unorganised --input: the
+// error says which option organises it.
+TEST_F(CliContract, AGridModelOnAnUnorganisedScanSaysHowToOrganiseIt) {
+  SYLVA_REQUIRE_DATA("rellis3d-example");
+  const std::string rellis = dataPath("rellis3d-example").string();
+  CliResult r = run({"train", "structure", "--dataset", "rellis:" + rellis, "--grouping", "structure",
+                     "--neighbourhood", "grid", "--trees", "4", "--max-depth", "6", "--samples-per-class", "300",
+                     "--out", path("grid"), "-q"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  r = run({"classify", "cloud", "--method", "structure", "--model", path("grid"), "--input",
+           rellis + "/000104.bin", "--out", path("c"), "-q"});
+  EXPECT_NE(r.code, 0);
+  const auto lines = r.errorLines();
+  ASSERT_EQ(lines.size(), 1u) << r.err;
+  EXPECT_NE(lines[0].find("000104.bin"), std::string::npos) << r.err;
+  EXPECT_NE(lines[0].find("--organise ouster"), std::string::npos) << r.err;
+}
+
 // --- 5. one id rule -----------------------------------------------------------------------------
 
 TEST_F(CliContract, InputFilesGetTheDatasetId) {
