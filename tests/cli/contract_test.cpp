@@ -217,7 +217,8 @@ TEST_F(CliContract, LayoutAppliesToDatasetItems) {
   const CliResult r = run({"detect", "vegetation", "--dataset", ds, "--layout", "rgb", "--index", "exg", "--threshold",
                            "otsu", "--out", path("out"), "-q"});
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const auto& item : readJson(path("out/report.json"))["items"]) EXPECT_EQ(item["layout"], "rgb");
+  const nlohmann::json report = readJson(path("out/report.json"));  // kept alive for the loop
+  for (const auto& item : report["items"]) EXPECT_EQ(item["layout"], "rgb");
 }
 
 TEST_F(CliContract, AnEmptyCloudIsAnError) {
