@@ -16,6 +16,14 @@ option(SYLVA_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SYLVA_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SYLVA_BUILD_TOOLS "Build the developer tools (tools/*.cpp)" ON)
 option(SYLVA_BUILD_EXAMPLES "Build the example programs (examples/*.cpp)" ON)
+# Unity build: compile the .cpp files of each target in batches, so the heavy headers (OpenCV, PCL,
+# Eigen, GoogleTest, nlohmann-json) are parsed once per batch instead of once per file. CI turns it
+# on; it is off by default because an incremental rebuild after one edit recompiles a whole batch.
+option(SYLVA_UNITY_BUILD "Compile each target's sources in unity batches (faster clean builds)" OFF)
+if(SYLVA_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)

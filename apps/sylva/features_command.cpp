@@ -63,24 +63,6 @@ MultispectralImage readInput(const FeatureOptions& o) {
   return io::readImage(canonicalLayout(o.layout), files);
 }
 
-nlohmann::json stats(const cv::Mat& m) {
-  double sum = 0, lo = INFINITY, hi = -INFINITY;
-  std::size_t n = 0;
-  for (int y = 0; y < m.rows; ++y) {
-    const float* p = m.ptr<float>(y);
-    for (int x = 0; x < m.cols; ++x) {
-      if (!std::isfinite(p[x])) continue;
-      ++n;
-      sum += p[x];
-      lo = std::min(lo, static_cast<double>(p[x]));
-      hi = std::max(hi, static_cast<double>(p[x]));
-    }
-  }
-  if (n == 0) return {{"finite_fraction", 0.0}};
-  return {{"finite_fraction", static_cast<double>(n) / static_cast<double>(m.total())},
-          {"min", lo}, {"max", hi}, {"mean", sum / static_cast<double>(n)}};
-}
-
 // The report of a features run: what was read and, per map, its statistics and range.
 RunReport featureReport(const FeatureOptions& o, const std::string& what, const MultispectralImage& img) {
   RunReport report("features " + what, o.out);
@@ -169,9 +151,9 @@ void runColor(const FeatureOptions& o) {
   run.parameters()["kappa"] = hp.kappa;
   nlohmann::json& report = run.extra();
   report["opponent"] = {{"equation", "6.2"},
-                        {"o1", stats(opp.o1)},
-                        {"o2", stats(opp.o2)},
-                        {"o3", stats(opp.o3)},
+                        {"o1", finiteStatistics(opp.o1)},
+                        {"o2", finiteStatistics(opp.o2)},
+                        {"o3", finiteStatistics(opp.o3)},
                         {"png_ranges", {{"o1", {-r1, r1}}, {"o2", {-r2, r2}}, {"o3", {0.0, std::sqrt(3.0)}}}}};
   report["hsv"] = {{"hue_bins", hp.hueBins}, {"sat_bins", hp.satBins}, {"val_bins", hp.valBins},
                    {"kappa", hp.kappa}, {"histogram", hist}};
@@ -281,8 +263,8 @@ void runTexture(const FeatureOptions& o) {
     }
     report["texture"] = {{"method", "ch6 (eqs. 6.5-6.15)"},
                          {"t0", p.t0},
-                         {"intensity", stats(t.gabor.intensity)},
-                         {"turbulence", stats(t.turbulence)},
+                         {"intensity", finiteStatistics(t.gabor.intensity)},
+                         {"turbulence", finiteStatistics(t.turbulence)},
                          {"mean_confidence", regions.count ? sum / regions.count : 0.0},
                          {"regions_confidence_ge_0_5", high},
                          {"png_ranges", {{"intensity", {0.0, iHi}}, {"turbulence", {0.0, 2.0 * p.t0}}, {"confidence", {0.0, 1.0}}}}};

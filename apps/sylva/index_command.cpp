@@ -27,26 +27,6 @@ struct IndexOptions {
   RerunOptions rerun;
 };
 
-nlohmann::json stats(const cv::Mat& m) {
-  double sum = 0, lo = INFINITY, hi = -INFINITY;
-  std::size_t finite = 0;
-  for (int y = 0; y < m.rows; ++y) {
-    const float* p = m.ptr<float>(y);
-    for (int x = 0; x < m.cols; ++x) {
-      if (!std::isfinite(p[x])) continue;
-      ++finite;
-      sum += p[x];
-      lo = std::min(lo, static_cast<double>(p[x]));
-      hi = std::max(hi, static_cast<double>(p[x]));
-    }
-  }
-  const auto num = [&](double v) { return finite ? nlohmann::json(v) : nlohmann::json(nullptr); };
-  return {{"finite_fraction", static_cast<double>(finite) / static_cast<double>(m.total())},
-          {"min", num(lo)},
-          {"max", num(hi)},
-          {"mean", num(finite ? sum / static_cast<double>(finite) : 0.0)}};
-}
-
 void runIndex(const IndexOptions& o, Context& ctx) {
   const auto kinds = parseIndexList(o.indices, "--index");
   try {
@@ -91,7 +71,7 @@ void runIndex(const IndexOptions& o, Context& ctx) {
       outputs.emplace_back(name + "_view", png);
       nlohmann::json j = {{"index", name},   {"tiff", report.relative(tiff)}, {"png", report.relative(png)},
                           {"milliseconds", ms}, {"png_range", {lo, hi}}, {"vegetation_above", spectral::vegetationAbove(kind)}};
-      j.update(stats(index));
+      j.update(finiteStatistics(index));
       maps.push_back(std::move(j));
     }
     throwIfInterrupted();

@@ -37,7 +37,7 @@ double textScale(int width) { return std::clamp(width / 1400.0, 0.3, 0.8); }
 
 cv::Mat displayImage(const MultispectralImage& image) {
   std::vector<cv::Mat> bgr;
-  if (image.has(Band::Red) && image.has(Band::Green) && image.has(Band::Blue)) {
+  if (image.hasRgb()) {
     bgr = {to8Bit(image, Band::Blue), to8Bit(image, Band::Green), to8Bit(image, Band::Red)};
   } else if (image.has(Band::Nir) && image.has(Band::Red)) {
     // Colour-infrared convention: vegetation (high NIR) shows red.

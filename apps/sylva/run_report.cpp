@@ -1,6 +1,7 @@
 #include "run_report.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <ctime>
 
 #include "cli_util.hpp"
@@ -110,6 +111,26 @@ void finishBatch(Context& ctx, const RunReport& report) {
   const int code = batchExitCode(report.written(), report.failed());
   if (code == kExitFailure) ctx.exitCode = kExitFailure;
   else if (code == kExitItemErrors && ctx.exitCode == 0) ctx.exitCode = kExitItemErrors;
+}
+
+nlohmann::json finiteStatistics(const cv::Mat& m) {
+  double sum = 0, lo = INFINITY, hi = -INFINITY;
+  std::size_t finite = 0;
+  for (int y = 0; y < m.rows; ++y) {
+    const float* p = m.ptr<float>(y);
+    for (int x = 0; x < m.cols; ++x) {
+      if (!std::isfinite(p[x])) continue;
+      ++finite;
+      sum += p[x];
+      lo = std::min(lo, static_cast<double>(p[x]));
+      hi = std::max(hi, static_cast<double>(p[x]));
+    }
+  }
+  const auto num = [&](double v) { return finite ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  return {{"finite_fraction", static_cast<double>(finite) / static_cast<double>(m.total())},
+          {"min", num(lo)},
+          {"max", num(hi)},
+          {"mean", num(finite ? sum / static_cast<double>(finite) : 0.0)}};
 }
 
 }  // namespace sylva::cli

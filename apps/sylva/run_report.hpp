@@ -26,6 +26,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 
 #include "command.hpp"
 
@@ -85,6 +86,10 @@ class RunReport {
 
 // {"total_ms": ..., "stages": [{"name", "ms"}]} from ordered (name, ms) pairs; nullopt -> null.
 nlohmann::json timingsJson(double totalMs, const std::vector<std::pair<std::string, std::optional<double>>>& stages);
+
+// Statistics of a float map for a report: {"finite_fraction", "min", "max", "mean"} over its finite
+// values; min / max / mean are null when no value is finite.
+nlohmann::json finiteStatistics(const cv::Mat& floatMap);
 
 // "2026-12-21T13:05:00Z" (now, UTC).
 std::string utcTimestamp();

@@ -74,7 +74,7 @@ json toJson(const SuperpixelProtocolParams& p) {
 Segmentation evaluationSuperpixels(const MultispectralImage& image, const SuperpixelProtocolParams& p) {
   p.validate();
   std::vector<Band> bands;
-  if (image.has(Band::Red) && image.has(Band::Green) && image.has(Band::Blue))
+  if (image.hasRgb())
     bands = {Band::Red, Band::Green, Band::Blue};
   else
     bands = image.bands();

@@ -12,10 +12,6 @@ namespace {
 
 constexpr int kDims = 3;
 
-bool hasRgb(const MultispectralImage& img) {
-  return img.has(Band::Red) && img.has(Band::Green) && img.has(Band::Blue);
-}
-
 // (r, g, ln(S / S_med)) of one pixel; false when S <= 0.
 bool features(float red, float green, float blue, double logMedian, double f[kDims]) {
   const double s = static_cast<double>(red) + green + blue;
@@ -35,7 +31,7 @@ double logMedianSum(const MultispectralImage& img) {
 }  // namespace
 
 cv::Mat colourIndex(const MultispectralImage& image, const ColourIndexWeights& w) {
-  if (!hasRgb(image)) throw Error("image", "the colour index needs red, green and blue");
+  if (!image.hasRgb()) throw Error("image", "the colour index needs red, green and blue");
   const double logMed = logMedianSum(image);
   cv::Mat out(image.size(), CV_32F);
   const cv::Mat& valid = image.validMask();
@@ -66,7 +62,7 @@ ColourIndexLearningResult learnColourIndex(const std::vector<io::DatasetItem>& i
   for (const io::DatasetItem& item : items) {
     if (item.truth.empty()) throw Error("dataset", "item " + item.id + " has no truth mask");
     const MultispectralImage img = io::loadItemImage(item);
-    if (!hasRgb(img)) throw Error(item.id, "the colour index needs red, green and blue");
+    if (!img.hasRgb()) throw Error(item.id, "the colour index needs red, green and blue");
     const cv::Mat truth = io::loadItemTruth(item, img.size());
     const double logMed = logMedianSum(img);
     for (int y = 0; y < img.rows(); y += stride) {

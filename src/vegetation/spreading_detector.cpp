@@ -22,10 +22,6 @@ double msSince(Clock::time_point t) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
 }
 
-bool hasRgb(const MultispectralImage& img) {
-  return img.has(Band::Red) && img.has(Band::Green) && img.has(Band::Blue);
-}
-
 // Helmert contrasts of n planes: h_k = (Σ_{m<k} b_m − k·b_k) / √(k(k+1)), k = 1..n−1 — an
 // orthonormal basis of the plane orthogonal to (1, …, 1), so an equal shift of every plane leaves
 // every h_k unchanged (Property 4). For (R, G, B) these are −O1 and O2 of eq. 6.2. One plane: the
@@ -84,9 +80,9 @@ cv::Mat regionMean(const cv::Mat& values, const Segmentation& seg) {
 
 std::vector<cv::Mat> spreadingChroma(const MultispectralImage& img, const SpreadingParams& p) {
   ColourSpace cs = p.colourSpace;
-  if (cs == ColourSpace::Auto) cs = hasRgb(img) ? ColourSpace::Opponent : ColourSpace::VisibleAndNir;
+  if (cs == ColourSpace::Auto) cs = img.hasRgb() ? ColourSpace::Opponent : ColourSpace::VisibleAndNir;
   if (cs == ColourSpace::Opponent) {
-    if (!hasRgb(img))
+    if (!img.hasRgb())
       throw Error("spreading.colourSpace", "opponent colour (eq. 6.2) needs red, green and blue");
     const features::OpponentImage o = features::opponentSpreading(img);
     return {o.o1, o.o2};
@@ -302,7 +298,7 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, Spr
   SeedSource src = p.seedSource;
   if (src == SeedSource::Auto)
     src = (source.has(Band::Red) && source.has(Band::Nir)) ? SeedSource::NdviMndvi : SeedSource::RgbIndex;
-  if (src == SeedSource::RgbIndex && !hasRgb(source))
+  if (src == SeedSource::RgbIndex && !source.hasRgb())
     throw Error("image", "the spreading detector needs red + nir, or red + green + blue for the RGB-only mode");
   const ExposureNormalised exposure = normaliseExposure(source, p, src == SeedSource::RgbIndex);
   const MultispectralImage& image = exposure.image;
@@ -335,12 +331,12 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, Spr
   // task's arithmetic is the same either way, so the results do not depend on the thread count).
   // Then the region part of the texture (T_d against each superpixel's orientation, T_R).
   std::vector<Band> segBands;
-  if (hasRgb(image))
+  if (image.hasRgb())
     segBands = {Band::Red, Band::Green, Band::Blue};
   else
     segBands = image.bands();
   TextureBand tb = p.textureBand;
-  if (tb == TextureBand::Auto) tb = hasRgb(image) || !image.has(Band::Nir) ? TextureBand::VisibleGrey : TextureBand::Nir;
+  if (tb == TextureBand::Auto) tb = image.hasRgb() || !image.has(Band::Nir) ? TextureBand::VisibleGrey : TextureBand::Nir;
   if (tb == TextureBand::Nir && !image.has(Band::Nir))
     throw Error("spreading.textureBand", "nir texture needs the nir band, which the image lacks");
   const cv::Mat gray = tb == TextureBand::Nir ? features::textureGray(image, Band::Nir) : features::textureGray(image);

@@ -22,7 +22,7 @@ using sylva::test::ScratchDir;
 using sylva::test::writeImage;
 using sylva::test::writeText;
 
-const cv::Size kSize(19, 11);
+const cv::Size kItemSize(19, 11);
 
 bool samePath(const fs::path& a, const fs::path& b) {
   return fs::absolute(a).lexically_normal() == fs::absolute(b).lexically_normal();
@@ -41,10 +41,10 @@ TEST(TruthEncoding, NamesRoundTrip) {
 void makeCwfidFolder(const fs::path& root, const std::vector<std::string>& ids) {
   fs::create_directories(root / "images");
   fs::create_directories(root / "masks");
-  const cv::Mat red = patternPlane(kSize, CV_8U, 1), nir = patternPlane(kSize, CV_8U, 2);
+  const cv::Mat red = patternPlane(kItemSize, CV_8U, 1), nir = patternPlane(kItemSize, CV_8U, 2);
   for (const std::string& id : ids) {
     writeImage(root / "images" / (id + "_image.png"), merged({red, nir, red}));
-    cv::Mat mask(kSize, CV_8UC1, cv::Scalar(255));
+    cv::Mat mask(kItemSize, CV_8UC1, cv::Scalar(255));
     mask(cv::Rect(0, 0, 5, 4)).setTo(0);  // 20 vegetation pixels
     writeImage(root / "masks" / (id + "_mask.png"), mask);
   }
@@ -70,7 +70,7 @@ TEST(Cwfid, ListsImagesSortedWithMasksAndLayout) {
   EXPECT_EQ(it.truthEncoding, TruthEncoding::VegIs0);
 
   const MultispectralImage img = loadItemImage(it);
-  EXPECT_TRUE(samePlane(img.band(Band::Nir), patternPlane(kSize, CV_8U, 2)));
+  EXPECT_TRUE(samePlane(img.band(Band::Nir), patternPlane(kItemSize, CV_8U, 2)));
   const cv::Mat truth = loadItemTruth(it, img.size());
   EXPECT_EQ(truth.type(), CV_8UC1);
   EXPECT_EQ(cv::countNonZero(truth), 20);
@@ -122,12 +122,12 @@ struct Scene {
 };
 
 Scene writeRgbNirScene(const fs::path& dir, const std::string& id) {
-  Scene s{patternPlane(kSize, CV_8U, 3), patternPlane(kSize, CV_8U, 4), patternPlane(kSize, CV_8U, 5),
-          patternPlane(kSize, CV_8U, 6)};
+  Scene s{patternPlane(kItemSize, CV_8U, 3), patternPlane(kItemSize, CV_8U, 4), patternPlane(kItemSize, CV_8U, 5),
+          patternPlane(kItemSize, CV_8U, 6)};
   fs::create_directories(dir);
   writeImage(dir / (id + "_rgb.png"), merged({s.b, s.g, s.r}));
   writeImage(dir / (id + "_nir.png"), s.n);
-  cv::Mat truth(kSize, CV_8UC1, cv::Scalar(0));
+  cv::Mat truth(kItemSize, CV_8UC1, cv::Scalar(0));
   truth(cv::Rect(2, 3, 4, 5)).setTo(255);
   truth.at<uchar>(0, 0) = 7;  // neither 0 nor 255: the encodings must disagree about it
   writeImage(dir / (id + "_truth.png"), truth);
@@ -196,7 +196,7 @@ TEST(Manifest, LoadsImagesAndTruthPerEncoding) {
   const MultispectralImage img = loadItemImage(ds.items[0]);
   EXPECT_TRUE(samePlane(img.band(Band::Red), s.r));
   EXPECT_TRUE(samePlane(img.band(Band::Nir), s.n));
-  const int area = kSize.area();
+  const int area = kItemSize.area();
   // Sorted ids: e0, e255, enz.
   EXPECT_EQ(cv::countNonZero(loadItemTruth(ds.items[0], img.size())), area - 20 - 1);
   EXPECT_EQ(cv::countNonZero(loadItemTruth(ds.items[1], img.size())), 20);
@@ -207,21 +207,21 @@ TEST(Manifest, LoadsImagesAndTruthPerEncoding) {
   EXPECT_EQ(lo, 0.0);
   EXPECT_EQ(hi, 255.0);
 
-  const Error e = expectError([&] { loadItemTruth(ds.items[0], cv::Size(kSize.width, kSize.height + 1)); });
+  const Error e = expectError([&] { loadItemTruth(ds.items[0], cv::Size(kItemSize.width, kItemSize.height + 1)); });
   EXPECT_EQ(e.subject(), (dir / "s_truth.png").string());
   EXPECT_NE(e.problem().find("mask size 19x11 differs from image size 19x12"), std::string::npos);
 }
 
 TEST(Manifest, SixteenBitTruthFullScaleIsVegetation) {
   ScratchDir dir;
-  cv::Mat truth(kSize, CV_16UC1, cv::Scalar(0));
+  cv::Mat truth(kItemSize, CV_16UC1, cv::Scalar(0));
   truth(cv::Rect(0, 0, 3, 3)).setTo(65535);
   truth.at<ushort>(5, 5) = 255;  // not full scale for 16-bit
   writeImage(dir / "t.png", truth);
   DatasetItem item{"x", "nir", {dir / "n.png"}, dir / "t.png", TruthEncoding::VegIs255, ""};
-  EXPECT_EQ(cv::countNonZero(loadItemTruth(item, kSize)), 9);
+  EXPECT_EQ(cv::countNonZero(loadItemTruth(item, kItemSize)), 9);
   item.truthEncoding = TruthEncoding::VegIsNonzero;
-  EXPECT_EQ(cv::countNonZero(loadItemTruth(item, kSize)), 10);
+  EXPECT_EQ(cv::countNonZero(loadItemTruth(item, kItemSize)), 10);
 }
 
 TEST(Manifest, CommentsBlankLinesCrlfBomQuotesAndColumnOrder) {

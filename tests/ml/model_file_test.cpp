@@ -17,18 +17,6 @@ namespace fs = std::filesystem;
 using namespace sylva;
 using namespace sylva::ml;
 
-namespace {
-sylva::ml::ForestParams withTrees(int trees) {
-  sylva::ml::ForestParams p;
-  p.trees = trees;
-  return p;
-}
-[[maybe_unused]] sylva::ml::ForestParams withDepth(int depth) {
-  sylva::ml::ForestParams p;
-  p.maxDepth = depth;
-  return p;
-}
-}  // namespace
 
 namespace {
 
@@ -178,7 +166,9 @@ TEST_F(ModelFile, DamagedFilesGiveCleanErrors) {
   expectLoadError(path, "scaling.min");
 
   // A forest sidecar pointing at SVM text.
-  ForestClassifier forest(withTrees(5));
+  ForestParams fiveTrees;
+  fiveTrees.trees = 5;
+  ForestClassifier forest(fiveTrees);
   forest.train(train_);
   forest.save(dir_ / "f.yml");
   spit(dir_ / "f.yml", model);

@@ -32,7 +32,7 @@ Scene wallOverGround() {
   return makeScene(std::move(prims));
 }
 
-StereoModel model(int w = 640, int h = 480) {
+StereoModel stereoModel(int w = 640, int h = 480) {
   StereoModel m;
   m.left = CameraModel::fromFov(w, h, 62.0);
   m.left.pose = forwardCamera({0, 0, 1.0f});
@@ -48,7 +48,7 @@ cv::Mat grey(const CameraFrame& f) {
 }
 
 TEST(SimStereo, GroundTruthDisparityIsFocalTimesBaselineOverDepth) {
-  const StereoModel m = model();
+  const StereoModel m = stereoModel();
   const StereoFrame f = renderStereo(wallOverGround(), m, CameraParams{}, synth::bakedBandTable(), 3);
   const CameraModel r = m.right();
   EXPECT_NEAR(r.pose.t.y, -m.baselineM, 1e-6);  // right camera = left + B along the left camera's x (world -y)
@@ -73,7 +73,7 @@ TEST(SimStereo, GroundTruthDisparityIsFocalTimesBaselineOverDepth) {
 }
 
 TEST(SimStereo, LeftAndRightViewsAreConsistent) {
-  const StereoModel m = model();
+  const StereoModel m = stereoModel();
   const StereoFrame f = renderStereo(wallOverGround(), m, CameraParams{}, synth::bakedBandTable(), 3);
   const cv::Mat gl = grey(f.left), gr = grey(f.right);
   double sl = 0, sr = 0, sll = 0, srr = 0, slr = 0;
@@ -99,7 +99,7 @@ TEST(SimStereo, LeftAndRightViewsAreConsistent) {
 }
 
 TEST(SimStereo, SemiGlobalBlockMatchingRecoversTheDisparity) {
-  const StereoModel m = model();
+  const StereoModel m = stereoModel();
   const StereoFrame f = renderStereo(wallOverGround(), m, CameraParams{}, synth::bakedBandTable(), 8);
   const int block = 7;
   cv::Ptr<cv::StereoSGBM> sgbm = cv::StereoSGBM::create(0, 48, block, 8 * block * block, 32 * block * block, 1, 0, 10);
@@ -124,7 +124,7 @@ TEST(SimStereo, SemiGlobalBlockMatchingRecoversTheDisparity) {
 
 TEST(SimStereo, IdenticalForOneAndTwoThreadsAndDeterministicForASeed) {
   const Scene scene = buildScene(presetDescription("campus"), 6);
-  StereoModel m = model(160, 120);
+  StereoModel m = stereoModel(160, 120);
   m.left.pose = forwardCamera({0, 0, scene.terrain().heightAt(0, 0) + 1.2f});
   auto render = [&] { return renderStereo(scene, m, CameraParams{}, synth::bakedBandTable(), 6, 2); };
   const StereoFrame a = test::withThreads(1, render), b = test::withThreads(2, render);
@@ -139,7 +139,7 @@ TEST(SimStereo, IdenticalForOneAndTwoThreadsAndDeterministicForASeed) {
 }
 
 TEST(SimStereo, WritesNamedFilesAndRejectsBadBaseline) {
-  const StereoModel m = model(96, 72);
+  const StereoModel m = stereoModel(96, 72);
   const StereoFrame f = renderStereo(wallOverGround(), m, CameraParams{}, synth::bakedBandTable(), 1);
   const auto dir = std::filesystem::temp_directory_path() / ("sylva_stereo_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);

@@ -11,10 +11,10 @@
 namespace sylva::spectral {
 namespace {
 
-constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+constexpr float kNan32 = std::numeric_limits<float>::quiet_NaN();
 
 TEST(Threshold, FixedAboveAndBelowAndNaNNeverPasses) {
-  const cv::Mat idx = (cv::Mat_<float>(1, 5) << -0.5f, 0.3f, 0.31f, kNaN, 0.9f);
+  const cv::Mat idx = (cv::Mat_<float>(1, 5) << -0.5f, 0.3f, 0.31f, kNan32, 0.9f);
   const cv::Mat up = thresholdMask(idx, 0.3);
   ASSERT_EQ(up.type(), CV_8UC1);
   EXPECT_EQ(up.at<unsigned char>(0, 0), 0);
@@ -53,7 +53,7 @@ TEST(Threshold, OtsuOnBimodalLandsBetweenTheModes) {
 TEST(Threshold, OtsuIgnoresNaNAndHonoursMask) {
   cv::Mat idx = bimodal(0.0, 1.0, 0.05, 2000, 2000, 3);
   cv::Mat withNaN;
-  cv::hconcat(idx, cv::Mat(1, 500, CV_32F, cv::Scalar(kNaN)), withNaN);
+  cv::hconcat(idx, cv::Mat(1, 500, CV_32F, cv::Scalar(kNan32)), withNaN);
   const double t = otsuThreshold(withNaN);
   EXPECT_GT(t, 0.25);
   EXPECT_LT(t, 0.75);
@@ -70,7 +70,7 @@ TEST(Threshold, OtsuIgnoresNaNAndHonoursMask) {
 
 TEST(Threshold, OtsuNeedsTwoDistinctValues) {
   EXPECT_THROW(otsuThreshold(cv::Mat(3, 3, CV_32F, cv::Scalar(0.4))), Error);
-  EXPECT_THROW(otsuThreshold(cv::Mat(3, 3, CV_32F, cv::Scalar(kNaN))), Error);
+  EXPECT_THROW(otsuThreshold(cv::Mat(3, 3, CV_32F, cv::Scalar(kNan32))), Error);
   const cv::Mat two = (cv::Mat_<float>(1, 4) << 0.f, 0.f, 1.f, 1.f);
   const double t = otsuThreshold(two);
   EXPECT_GT(t, 0.0);
@@ -80,7 +80,7 @@ TEST(Threshold, OtsuNeedsTwoDistinctValues) {
 
 TEST(Threshold, SeedRuleTruthTable) {
   // (ndvi, mndvi) against tau = 0.429, eta = 0.961: only both-pass pixels are seeds.
-  const cv::Mat nd = (cv::Mat_<float>(1, 6) << 0.5f, 0.5f, 0.3f, 0.3f, 0.429f, kNaN);
+  const cv::Mat nd = (cv::Mat_<float>(1, 6) << 0.5f, 0.5f, 0.3f, 0.3f, 0.429f, kNan32);
   const cv::Mat md = (cv::Mat_<float>(1, 6) << 0.97f, 0.9f, 0.97f, 0.9f, 0.961f, 0.99f);
   const cv::Mat s = seedMask(nd, md);
   const int expected[] = {255, 0, 0, 0, 255, 0};

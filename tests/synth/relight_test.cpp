@@ -7,6 +7,7 @@
 
 #include "sylva/core/error.hpp"
 #include "sylva/io/dataset.hpp"
+#include "mat_compare.hpp"
 #include "test_data.hpp"
 
 namespace sylva::synth {
@@ -18,20 +19,6 @@ MultispectralImage constantImage(cv::Size size, double sourceMax, std::array<dou
   for (Band b : kAllBands)
     if (values[static_cast<int>(b)] > 0) img.setBand(b, cv::Mat(size, CV_32F, cv::Scalar(values[static_cast<int>(b)])));
   return img;
-}
-
-bool identical(const cv::Mat& a, const cv::Mat& b) {
-  if (a.size() != b.size() || a.type() != b.type()) return false;
-  cv::Mat diff;
-  cv::compare(a, b, diff, cv::CMP_NE);
-  return cv::countNonZero(diff.reshape(1)) == 0;
-}
-
-bool identical(const MultispectralImage& a, const MultispectralImage& b) {
-  if (a.bands() != b.bands()) return false;
-  for (Band band : a.bands())
-    if (!identical(a.band(band), b.band(band))) return false;
-  return true;
 }
 
 double variance(const cv::Mat& m, const cv::Mat& mask = {}) {
@@ -87,7 +74,7 @@ TEST(Relight, ValidateNamesTheField) {
 TEST(Relight, GoodIsAnExactCopy) {
   const MultispectralImage in = rampImage();
   const RelightResult r = relight(in, RelightEffect::Good, RelightParams{}, 3);
-  EXPECT_TRUE(identical(in, r.image));
+  EXPECT_TRUE(test::identical(in, r.image));
 }
 
 // 16-bit input so that quantisation is negligible against the noise being measured.
@@ -272,8 +259,8 @@ TEST(Relight, SameSeedSameOutputOtherSeedOtherOutputAnyThreadCount) {
     const RelightResult b = relight(in, e, RelightParams{}, 17);
     cv::setNumThreads(threads);
     const RelightResult c = relight(in, e, RelightParams{}, 18);
-    EXPECT_TRUE(identical(a.image, b.image)) << relightEffectName(e);
-    EXPECT_FALSE(identical(a.image, c.image)) << relightEffectName(e);
+    EXPECT_TRUE(test::identical(a.image, b.image)) << relightEffectName(e);
+    EXPECT_FALSE(test::identical(a.image, c.image)) << relightEffectName(e);
   }
 }
 

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "sylva/core/error.hpp"
+#include "mat_compare.hpp"
 #include "test_data.hpp"
 
 namespace sylva::synth {
@@ -20,13 +21,6 @@ SceneParams small(std::uint64_t seed, Lighting l = Lighting::Good, bool led = fa
   p.lighting = l;
   p.activeNir = led;
   return p;
-}
-
-bool identical(const cv::Mat& a, const cv::Mat& b) {
-  if (a.size() != b.size() || a.type() != b.type()) return false;
-  cv::Mat diff;
-  cv::compare(a, b, diff, cv::CMP_NE);
-  return cv::countNonZero(diff.reshape(1)) == 0;
 }
 
 double meanOf(const Scene& s, Band b, const cv::Mat& mask = {}) { return cv::mean(s.image.band(b), mask)[0]; }
@@ -69,7 +63,7 @@ TEST(Scene, OutputsHaveTheContractShapes) {
     s.image.band(b).convertTo(rounded, CV_32S);
     cv::Mat back;
     rounded.convertTo(back, CV_32F);
-    EXPECT_TRUE(identical(back, s.image.band(b))) << "values must be integers (quantised)";
+    EXPECT_TRUE(test::identical(back, s.image.band(b))) << "values must be integers (quantised)";
   }
   EXPECT_EQ(s.classLabels.type(), CV_8UC1);
   EXPECT_EQ(s.vegetationMask.type(), CV_8UC1);
@@ -95,10 +89,10 @@ TEST(Scene, DeterministicForASeedAndThreadCount) {
   cv::setNumThreads(1);
   const Scene b = generateScene(p);
   cv::setNumThreads(threads);
-  for (Band band : kAllBands) EXPECT_TRUE(identical(a.image.band(band), b.image.band(band)));
-  EXPECT_TRUE(identical(a.classLabels, b.classLabels));
+  for (Band band : kAllBands) EXPECT_TRUE(test::identical(a.image.band(band), b.image.band(band)));
+  EXPECT_TRUE(test::identical(a.classLabels, b.classLabels));
   const Scene c = generateScene(small(12, Lighting::Shining, true));
-  EXPECT_FALSE(identical(a.classLabels, c.classLabels));
+  EXPECT_FALSE(test::identical(a.classLabels, c.classLabels));
 }
 
 TEST(Scene, SixteenBitMatchesEightBitScale) {
@@ -107,7 +101,7 @@ TEST(Scene, SixteenBitMatchesEightBitScale) {
   p.bitDepth = 16;
   const Scene s16 = generateScene(p);
   EXPECT_EQ(s16.image.sourceMax(), 65535.0);
-  EXPECT_TRUE(identical(s8.classLabels, s16.classLabels));
+  EXPECT_TRUE(test::identical(s8.classLabels, s16.classLabels));
   // Same electrons, finer quantisation: normalised means agree closely.
   for (Band b : kAllBands)
     EXPECT_NEAR(meanOf(s16, b) / 65535.0, meanOf(s8, b) / 255.0, 0.01) << bandName(b);
@@ -147,7 +141,7 @@ TEST(Scene, ExposureGroupsScaleTheSignal) {
   const Scene good = generateScene(small(8));
   const Scene under = generateScene(small(8, Lighting::UnderExposure));
   const Scene over = generateScene(small(8, Lighting::OverExposure));
-  EXPECT_TRUE(identical(good.classLabels, under.classLabels));  // same layout, other exposure
+  EXPECT_TRUE(test::identical(good.classLabels, under.classLabels));  // same layout, other exposure
   for (Band b : kAllBands) {
     // Under-exposure is exposure x0.2: the mean follows it (clipping is rare in "good").
     EXPECT_NEAR(meanOf(under, b) / meanOf(good, b), lightingSetup(Lighting::UnderExposure).exposure, 0.03)
@@ -196,7 +190,7 @@ TEST(Scene, ShadowGroupHasLargeDiffuseOnlyAreas) {
 TEST(Scene, ActiveNirAddsLedToNirOnlyFallingWithDistance) {
   const Scene off = generateScene(small(9));
   const Scene on = generateScene(small(9, Lighting::Good, true));
-  for (Band b : {Band::Red, Band::Green, Band::Blue}) EXPECT_TRUE(identical(off.image.band(b), on.image.band(b)));
+  for (Band b : {Band::Red, Band::Green, Band::Blue}) EXPECT_TRUE(test::identical(off.image.band(b), on.image.band(b)));
   // LED/sun NIR ratio per pixel row band: near the camera (bottom) the LED dominates, far away
   // (just below the horizon) it is negligible, so the NIR gain reduction makes far rows darker.
   auto rowsMean = [](const Scene& s, int y0, int y1) {

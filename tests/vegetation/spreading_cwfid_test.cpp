@@ -15,6 +15,7 @@
 #include "sylva/spectral/indices.hpp"
 #include "sylva/spectral/threshold.hpp"
 #include "sylva/vegetation/spreading_detector.hpp"
+#include "shipped_params.hpp"
 #include "test_data.hpp"
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -32,12 +33,8 @@ namespace {
 // exposure normalisation).
 constexpr double kMeanIouFloor = 0.92;
 
-SpreadingParams cwfidParams() {
-  return loadSpreadingParams(test::sourceDir() / "data/params/spreading_cwfid.json");
-}
-
 TEST(SpreadingCwfid, ShippedParametersLoad) {
-  const SpreadingParams p = cwfidParams();
+  const SpreadingParams p = test::cwfidSpreadingParams();
   EXPECT_NO_THROW(p.validate());
   EXPECT_NEAR(p.w1 + p.w2, 1.0, 1e-9);
 }
@@ -46,7 +43,7 @@ TEST(SpreadingCwfid, MeanPixelIouFloor) {
   SYLVA_REQUIRE_DATA("cwfid");
   const io::Dataset ds = io::openDataset("cwfid:" + test::dataPath("cwfid").string());
   ASSERT_EQ(ds.items.size(), 40u);
-  const SpreadingDetector det(cwfidParams());
+  const SpreadingDetector det(test::cwfidSpreadingParams());
   std::vector<std::size_t> which;
 #ifdef SYLVA_SPREADING_SANITIZED
   which = {0, 13, 26, 39};

@@ -13,6 +13,7 @@
 #include "sylva/io/dataset.hpp"
 #include "sylva/vegetation/spreading_detector.hpp"
 #include "sylva/vegetation/spreading_exposure.hpp"
+#include "shipped_params.hpp"
 #include "test_data.hpp"
 
 namespace sylva::vegetation {
@@ -102,16 +103,12 @@ CwfidPair cwfidFrame(std::size_t index) {
   return f;
 }
 
-SpreadingParams cwfidParams() {
-  return loadSpreadingParams(test::sourceDir() / "data/params/spreading_cwfid.json");
-}
-
 double maskIou(const cv::Mat& a, const cv::Mat& b) { return eval::comparePixels(a, b).iou(); }
 
 TEST(SpreadingExposure, CwfidFrameAtGainWithoutNoiseGivesTheSameResult) {
   SYLVA_REQUIRE_DATA("cwfid");
   const CwfidPair f = cwfidFrame(5);
-  const SpreadingDetector det(cwfidParams());
+  const SpreadingDetector det(test::cwfidSpreadingParams());
   const SpreadingResult a = det.detect(f.normal);
   const SpreadingResult b = det.detect(scaled(f.normal, 0.4));
   EXPECT_EQ(a.lighting, b.lighting);
@@ -124,7 +121,7 @@ TEST(SpreadingExposure, CwfidFrameAtQuarterGainWithNoiseAndQuantisation) {
   for (std::size_t index : {1u, 22u}) {
     const CwfidPair f = cwfidFrame(index);
     const MultispectralImage dark = test::underExposed(f.normal, 0.25, 1.0, 11 + index);
-    const SpreadingParams p = cwfidParams();
+    const SpreadingParams p = test::cwfidSpreadingParams();
     const SpreadingDetector det(p);
     const SpreadingResult a = det.detect(f.normal);
     const SpreadingResult b = det.detect(dark);

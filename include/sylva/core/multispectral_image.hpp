@@ -34,6 +34,8 @@ class MultispectralImage {
   double sourceMax() const noexcept { return sourceMax_; }
 
   bool has(Band band) const noexcept { return !planes_[static_cast<int>(band)].empty(); }
+  // Red, green and blue all present (a colour image, with or without NIR).
+  bool hasRgb() const noexcept { return has(Band::Red) && has(Band::Green) && has(Band::Blue); }
   // The bands present, in kAllBands order.
   std::vector<Band> bands() const;
 
