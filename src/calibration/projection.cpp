@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <new>
 
 #include "sylva/core/error.hpp"
 
@@ -31,10 +33,10 @@ CloudProjection projectCloud(const PointCloud& cloud, const Rig& rig, const Proj
   const std::size_t n = cloud.size();
   out.pixel.assign(n, -1);
   out.depth.assign(n, std::numeric_limits<float>::quiet_NaN());
-  out.depthImage = cv::Mat(out.imageSize, CV_32FC1, cv::Scalar(std::numeric_limits<float>::infinity()));
-  out.pointOfPixel = cv::Mat(out.imageSize, CV_32SC1, cv::Scalar(-1));
-  float* zbuf = out.depthImage.ptr<float>();
-  std::int32_t* owner = out.pointOfPixel.ptr<std::int32_t>();
+  const std::size_t pixels = static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height);
+  auto* owner = static_cast<std::int32_t*>(std::calloc(pixels, sizeof(std::int32_t)));
+  if (owner == nullptr) throw std::bad_alloc();
+  out.owner = std::shared_ptr<const std::int32_t>(owner, [](const std::int32_t* p) { std::free(const_cast<std::int32_t*>(p)); });
   const Eigen::Matrix3d& R = rig.lidarToCamera.R;
   const Eigen::Vector3d& t = rig.lidarToCamera.t;
   const double r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1), r12 = R(1, 2);
@@ -46,6 +48,7 @@ CloudProjection projectCloud(const PointCloud& cloud, const Rig& rig, const Proj
   for (std::size_t i = 0; i < n; ++i) {
     if (!cloud.isValid(i)) continue;
     const double X = cloud.x[i], Y = cloud.y[i], Z = cloud.z[i];
+    if (X == 0 && Y == 0 && Z == 0) continue;  // missing return
     const double zc = r20 * X + r21 * Y + r22 * Z + t.z();
     if (!(zc > minZ)) continue;  // also rejects NaN
     const double xn = (r00 * X + r01 * Y + r02 * Z + t.x()) / zc;
@@ -67,13 +70,31 @@ CloudProjection projectCloud(const PointCloud& cloud, const Rig& rig, const Proj
     const float z = static_cast<float>(zc);
     out.depth[i] = z;
     ++out.landed;
-    if (z < zbuf[idx]) {  // strict: on a tie the earlier (lower index) point stays
-      if (owner[idx] < 0) ++out.kept;
-      zbuf[idx] = z;
-      owner[idx] = static_cast<std::int32_t>(i);
+    const std::int32_t current = owner[idx] - 1;
+    if (current < 0) {
+      ++out.kept;
+      owner[idx] = static_cast<std::int32_t>(i) + 1;
+    } else if (z < out.depth[static_cast<std::size_t>(current)]) {  // strict: on a tie the lower index stays
+      owner[idx] = static_cast<std::int32_t>(i) + 1;
     }
   }
   return out;
+}
+
+cv::Mat CloudProjection::depthImage() const {
+  cv::Mat img(imageSize, CV_32FC1, cv::Scalar(std::numeric_limits<float>::infinity()));
+  float* d = img.ptr<float>();
+  for (std::size_t i = 0; i < pixel.size(); ++i)
+    if (visible(i)) d[pixel[i]] = depth[i];
+  return img;
+}
+
+cv::Mat CloudProjection::pointOfPixel() const {
+  cv::Mat img(imageSize, CV_32SC1, cv::Scalar(-1));
+  std::int32_t* d = img.ptr<std::int32_t>();
+  for (std::size_t i = 0; i < pixel.size(); ++i)
+    if (visible(i)) d[pixel[i]] = static_cast<std::int32_t>(i);
+  return img;
 }
 
 namespace {
@@ -129,9 +150,9 @@ void fillLines(const cv::Mat& src, cv::Mat& dst, bool byRows, double maxGap, dou
 
 }  // namespace
 
-cv::Mat densifyDepth(const CloudProjection& projection, const ProjectionParams& params) {
+cv::Mat densifyDepth(const cv::Mat& sparse, const ProjectionParams& params) {
   params.validate();
-  const cv::Mat& sparse = projection.depthImage;
+  CV_Assert(sparse.type() == CV_32FC1);
   const double gapV = params.maxGapPx > 0 ? params.maxGapPx : params.gapFactor * medianHitGap(sparse, false);
   cv::Mat columns = sparse.clone();
   if (gapV > 1) fillLines(sparse, columns, false, gapV, params.edgeRatio);

@@ -37,7 +37,7 @@ TEST(PinholeCamera, OpticalAxisLandsOnPrincipalPoint) {
   ASSERT_EQ(proj.landed, 1u);
   EXPECT_EQ(proj.pixel[0], 240 * 641 + 320);
   EXPECT_FLOAT_EQ(proj.depth[0], 7.f);
-  EXPECT_FLOAT_EQ(proj.depthImage.at<float>(240, 320), 7.f);
+  EXPECT_FLOAT_EQ(proj.depthImage().at<float>(240, 320), 7.f);
 }
 
 TEST(PinholeCamera, DistortionMatchesOpenCvProjectPoints) {
@@ -92,7 +92,7 @@ TEST(ProjectCloud, PointsBehindOrBesideTheCameraNeverLand) {
   const CloudProjection proj = projectCloud(cloudOf(pts), rig);
   EXPECT_EQ(proj.landed, 0u);
   for (int p : proj.pixel) EXPECT_EQ(p, -1);
-  EXPECT_EQ(cv::countNonZero(proj.pointOfPixel >= 0), 0);
+  EXPECT_EQ(cv::countNonZero(proj.pointOfPixel() >= 0), 0);
 }
 
 TEST(ProjectCloud, ZBufferKeepsTheNearPoint) {
@@ -106,8 +106,9 @@ TEST(ProjectCloud, ZBufferKeepsTheNearPoint) {
   EXPECT_TRUE(proj.visible(1));
   EXPECT_FALSE(proj.visible(0));
   EXPECT_FALSE(proj.visible(2));
-  EXPECT_FLOAT_EQ(proj.depthImage.ptr<float>()[proj.pixel[1]], 5.f);
-  EXPECT_EQ(proj.pointOfPixel.ptr<std::int32_t>()[proj.pixel[1]], 1);
+  EXPECT_FLOAT_EQ(proj.depthImage().ptr<float>()[proj.pixel[1]], 5.f);
+  EXPECT_EQ(proj.pointOfPixel().ptr<std::int32_t>()[proj.pixel[1]], 1);
+  EXPECT_EQ(proj.pointAt(proj.pixel[1]), 1);
 }
 
 TEST(ProjectCloud, InvalidAndNanPointsAreSkipped) {
@@ -127,12 +128,10 @@ TEST(Densify, InterpolatesAPlaneAndKeepsDepthEdges) {
   // Hits every 4th row of every 3rd column on a tilted plane z = 5 + 0.01 row, and a step to 20 m
   // from column 30 on: inside each half the fill is linear; across the step (hits at columns 27
   // and 30) each pixel takes its nearer end's depth, never a value in between.
-  CloudProjection p;
-  p.imageSize = {60, 40};
-  p.depthImage = cv::Mat(p.imageSize, CV_32FC1, cv::Scalar(INFINITY));
+  cv::Mat sparse(40, 60, CV_32FC1, cv::Scalar(INFINITY));
   for (int r = 0; r < 40; r += 4)
-    for (int c = 0; c < 60; c += 3) p.depthImage.at<float>(r, c) = (c < 30 ? 5.f : 20.f) + 0.01f * r;
-  const cv::Mat dense = densifyDepth(p);
+    for (int c = 0; c < 60; c += 3) sparse.at<float>(r, c) = (c < 30 ? 5.f : 20.f) + 0.01f * r;
+  const cv::Mat dense = densifyDepth(sparse);
   const cv::Mat ioi = imageOfInterest(dense);
   for (int r = 0; r <= 36; ++r)
     for (int c = 0; c <= 57; ++c) {

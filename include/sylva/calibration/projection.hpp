@@ -8,10 +8,12 @@
 //   lies inside the image. pixel[i] = row * width + col, or -1; depth[i] = camera z (metres) of a
 //   landed point, NaN otherwise. Several points on one pixel: the z-buffer keeps the nearest
 //   (ties: the lower index), so a far point never overwrites a near one; `visible(i)` says whether
-//   point i is the one kept. Deterministic, O(points), one pass plus the image allocation.
-// - depthImage: CV_32FC1 camera z of the kept point, +inf where no point landed (the sparse DIoI);
-//   pointOfPixel: CV_32SC1 index of the kept point, -1 none.
-// - densifyDepth(projection, params): the dense DIoI. Holes are filled along image columns, then
+//   point i is the one kept. A point exactly at the sensor origin is a missing return (RELLIS-3D
+//   and KITTI store those as 0 0 0) and never lands. Deterministic, O(points): one pass, no
+//   per-pixel work (the z-buffer is zeroed memory touched only where points land).
+// - depthImage(): CV_32FC1 camera z of the kept point, +inf where no point landed (the sparse
+//   DIoI); pointOfPixel(): CV_32SC1 index of the kept point, -1 none. Both allocate an image.
+// - densifyDepth(sparse, params): the dense DIoI from a CV_32FC1 sparse one (+inf = no point). Holes are filled along image columns, then
 //   along rows, between two hits at most maxGapPx apart (0 = automatic: gapFactor x the median gap
 //   between neighbouring hits of the same column / row); a gap whose ends differ by more than
 //   edgeRatio (relative) is a depth edge: each half takes its own end's depth (no surface is
@@ -26,6 +28,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -49,19 +52,25 @@ struct CloudProjection {
   cv::Size imageSize;
   std::vector<std::int32_t> pixel;  // per point: row * width + col, -1 = did not land
   std::vector<float> depth;         // per point: camera z (m) when landed, NaN otherwise
-  cv::Mat depthImage;               // CV_32FC1 sparse DIoI, +inf = no point
-  cv::Mat pointOfPixel;             // CV_32SC1 winning point, -1 = none
   std::size_t landed = 0;           // points with a pixel
   std::size_t kept = 0;             // pixels with a point (= visible points)
+  // The z-buffer: per pixel (row * width + col) the kept point's index + 1, 0 = none. Zeroed
+  // memory from calloc, so the pages of an image region no point reaches are never touched (a
+  // 1920 x 1200 buffer costs nothing until a point lands there).
+  std::shared_ptr<const std::int32_t> owner;
 
+  // Index of the point kept on pixel `px` (row * width + col), -1 = none.
+  std::int32_t pointAt(std::int32_t px) const noexcept { return owner.get()[px] - 1; }
   bool visible(std::size_t i) const noexcept {
-    return pixel[i] >= 0 && pointOfPixel.ptr<std::int32_t>()[pixel[i]] == static_cast<std::int32_t>(i);
+    return pixel[i] >= 0 && pointAt(pixel[i]) == static_cast<std::int32_t>(i);
   }
+  cv::Mat depthImage() const;    // CV_32FC1 sparse DIoI: camera z of the kept point, +inf = none
+  cv::Mat pointOfPixel() const;  // CV_32SC1 kept point index, -1 = none
 };
 
 CloudProjection projectCloud(const PointCloud& cloud, const Rig& rig, const ProjectionParams& params = {});
 
-cv::Mat densifyDepth(const CloudProjection& projection, const ProjectionParams& params = {});
+cv::Mat densifyDepth(const cv::Mat& sparseDepth, const ProjectionParams& params = {});
 cv::Mat imageOfInterest(const cv::Mat& denseDepth);
 
 }  // namespace sylva::calibration
