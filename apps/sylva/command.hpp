@@ -58,5 +58,6 @@ void registerBenchStructureCommand(CLI::App& app, Context& ctx);
 CLI::App* trainGroup(CLI::App& app);
 void registerTrainSpreadingCommand(CLI::App& app, Context& ctx);
 void registerRelightCommand(CLI::App& app, Context& ctx);
+void registerProjectCommand(CLI::App& app, Context& ctx);  // `sylva project` (issue 14)
 
 }  // namespace sylva::cli

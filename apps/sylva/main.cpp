@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
   sylva::cli::registerTrainSpreadingCommand(app, ctx);
   sylva::cli::registerRelightCommand(app, ctx);
   sylva::cli::registerDatasetCommand(app, ctx);
+  sylva::cli::registerProjectCommand(app, ctx);
   app.require_subcommand(1);
   // Set after registration: subcommands copy their parent's footer when they are created.
   app.footer(

@@ -119,6 +119,17 @@ TEST_F(ReportSchema, EveryCommandWritesTheSchema) {
   ok(run({"eval", "cloud", "--dataset", oak, "--pred", path("classes"), "-q"}));
   c.check(path("classes/eval.json"), "eval cloud");
 
+  {
+    // A tiny camera + lidar frame: four points in front of a 64 x 48 camera (KITTI odometry calib).
+    std::ofstream(path("calib.txt")) << "P2: 50 0 32 0 0 50 24 0 0 0 1 0\nTr: 0 -1 0 0 0 0 -1 0 1 0 0 0\n";
+    const float pts[16] = {5, 0, 0, 1, 6, 1, 0.5f, 1, 7, -1, -0.5f, 1, 8, 0.5f, 0.2f, 1};
+    std::ofstream(path("scan.bin"), std::ios::binary).write(reinterpret_cast<const char*>(pts), sizeof pts);
+    cv::imwrite(path("frame.png"), cv::Mat(48, 64, CV_8UC3, cv::Scalar(40, 120, 60)));
+    ok(run({"project", "--cloud", path("scan.bin"), "--image", path("frame.png"), "--calib", path("calib.txt"), "--out",
+            path("proj"), "-q"}));
+    c.check(path("proj/report.json"), "project");
+  }
+
   // Every command of the schema was run.
   for (const std::string& command : c.commands())
     EXPECT_NE(std::find(c.seen().begin(), c.seen().end(), command), c.seen().end()) << command << " not checked";
