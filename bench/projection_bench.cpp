@@ -68,7 +68,8 @@ void BM_ProjectCloud(benchmark::State& state) {
     sylva::calibration::CloudProjection p = sylva::calibration::projectCloud(s.cloud, rig);
     benchmark::DoNotOptimize(p.landed);
   }
-  state.counters["points/s"] = benchmark::Counter(static_cast<double>(s.cloud.size()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["points/s"] = benchmark::Counter(static_cast<double>(s.cloud.size()),
+                                                  benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_ProjectCloud)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
@@ -80,7 +81,8 @@ void BM_CvProjectPoints(benchmark::State& state) {
   }
   const sylva::calibration::Rig rig = withDistortion(s.rig, state.range(0) != 0);
   std::vector<cv::Point3f> pts;
-  for (std::size_t i = 0; i < s.cloud.size(); ++i) pts.emplace_back(s.cloud.x[i], s.cloud.y[i], s.cloud.z[i]);
+  for (std::size_t i = 0; i < s.cloud.size(); ++i)
+    pts.emplace_back(s.cloud.x[i], s.cloud.y[i], s.cloud.z[i]);
   cv::Matx33d R;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) R(r, c) = rig.lidarToCamera.R(r, c);
@@ -89,10 +91,12 @@ void BM_CvProjectPoints(benchmark::State& state) {
   const cv::Vec3d tvec(rig.lidarToCamera.t.x(), rig.lidarToCamera.t.y(), rig.lidarToCamera.t.z());
   std::vector<cv::Point2f> out;
   for (auto _ : state) {
-    cv::projectPoints(pts, rvec, tvec, cv::Mat(rig.camera.matrix()), rig.camera.distortionCoefficients(), out);
+    cv::projectPoints(pts, rvec, tvec, cv::Mat(rig.camera.matrix()),
+                      rig.camera.distortionCoefficients(), out);
     benchmark::DoNotOptimize(out.data());
   }
-  state.counters["points/s"] = benchmark::Counter(static_cast<double>(s.cloud.size()), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["points/s"] = benchmark::Counter(static_cast<double>(s.cloud.size()),
+                                                  benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_CvProjectPoints)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 

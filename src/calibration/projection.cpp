@@ -15,16 +15,23 @@ const ParamTable<ProjectionParams>& ProjectionParams::table() {
   using P = ProjectionParams;
   static const ParamTable<P> t =
       ParamTable<P>()
-          .real("minDepthM", &P::minDepthM, Bounds::above(0), "points nearer than this camera z (m) do not land")
-          .real("maxGapPx", &P::maxGapPx, Bounds::atLeast(0), "densification: largest hole bridged (pixels), 0 = automatic")
-          .real("gapFactor", &P::gapFactor, Bounds::above(0), "automatic maxGapPx = gapFactor x median gap between hits")
-          .real("edgeRatio", &P::edgeRatio, Bounds::above(0), "relative depth jump treated as an edge when densifying");
+          .real("minDepthM", &P::minDepthM, Bounds::above(0),
+                "points nearer than this camera z (m) do not land")
+          .real("maxGapPx", &P::maxGapPx, Bounds::atLeast(0),
+                "densification: largest hole bridged (pixels), 0 = automatic")
+          .real("gapFactor", &P::gapFactor, Bounds::above(0),
+                "automatic maxGapPx = gapFactor x median gap between hits")
+          .real("edgeRatio", &P::edgeRatio, Bounds::above(0),
+                "relative depth jump treated as an edge when densifying");
   return t;
 }
 
-void ProjectionParams::validate(const std::string& prefix) const { table().validate(*this, prefix); }
+void ProjectionParams::validate(const std::string& prefix) const {
+  table().validate(*this, prefix);
+}
 
-CloudProjection projectCloud(const PointCloud& cloud, const Rig& rig, const ProjectionParams& params) {
+CloudProjection projectCloud(const PointCloud& cloud, const Rig& rig,
+                             const ProjectionParams& params) {
   params.validate();
   const PinholeCamera& cam = rig.camera;
   if (cam.width <= 0 || cam.height <= 0) throw Error("rig", "camera has no image size");
@@ -33,13 +40,16 @@ CloudProjection projectCloud(const PointCloud& cloud, const Rig& rig, const Proj
   const std::size_t n = cloud.size();
   out.pixel.assign(n, -1);
   out.depth.assign(n, std::numeric_limits<float>::quiet_NaN());
-  const std::size_t pixels = static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height);
+  const std::size_t pixels =
+      static_cast<std::size_t>(cam.width) * static_cast<std::size_t>(cam.height);
   auto* owner = static_cast<std::int32_t*>(std::calloc(pixels, sizeof(std::int32_t)));
   if (owner == nullptr) throw std::bad_alloc();
-  out.owner = std::shared_ptr<const std::int32_t>(owner, [](const std::int32_t* p) { std::free(const_cast<std::int32_t*>(p)); });
+  out.owner = std::shared_ptr<const std::int32_t>(
+      owner, [](const std::int32_t* p) { std::free(const_cast<std::int32_t*>(p)); });
   const Eigen::Matrix3d& R = rig.lidarToCamera.R;
   const Eigen::Vector3d& t = rig.lidarToCamera.t;
-  const double r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1), r12 = R(1, 2);
+  const double r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1),
+               r12 = R(1, 2);
   const double r20 = R(2, 0), r21 = R(2, 1), r22 = R(2, 2);
   const double maxR2 = cam.maxNormalisedRadius2();
   const double minZ = params.minDepthM;
@@ -74,7 +84,8 @@ CloudProjection projectCloud(const PointCloud& cloud, const Rig& rig, const Proj
     if (current < 0) {
       ++out.kept;
       owner[idx] = static_cast<std::int32_t>(i) + 1;
-    } else if (z < out.depth[static_cast<std::size_t>(current)]) {  // strict: on a tie the lower index stays
+    } else if (z < out.depth[static_cast<std::size_t>(
+                       current)]) {  // strict: on a tie the lower index stays
       owner[idx] = static_cast<std::int32_t>(i) + 1;
     }
   }
@@ -114,14 +125,17 @@ double medianHitGap(const cv::Mat& img, bool byRows) {
     }
   }
   if (gaps.empty()) return 0;
-  std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
+  std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2),
+                   gaps.end());
   return gaps[gaps.size() / 2];
 }
 
 // Fills holes of at most maxGap pixels between two finite entries along each line.
 void fillLines(const cv::Mat& src, cv::Mat& dst, bool byRows, double maxGap, double edgeRatio) {
   const int lines = byRows ? src.rows : src.cols, len = byRows ? src.cols : src.rows;
-  auto at = [&](const cv::Mat& m, int l, int k) -> float { return byRows ? m.at<float>(l, k) : m.at<float>(k, l); };
+  auto at = [&](const cv::Mat& m, int l, int k) -> float {
+    return byRows ? m.at<float>(l, k) : m.at<float>(k, l);
+  };
   auto put = [&](int l, int k, float v) {
     if (byRows)
       dst.at<float>(l, k) = v;
@@ -153,10 +167,12 @@ void fillLines(const cv::Mat& src, cv::Mat& dst, bool byRows, double maxGap, dou
 cv::Mat densifyDepth(const cv::Mat& sparse, const ProjectionParams& params) {
   params.validate();
   CV_Assert(sparse.type() == CV_32FC1);
-  const double gapV = params.maxGapPx > 0 ? params.maxGapPx : params.gapFactor * medianHitGap(sparse, false);
+  const double gapV =
+      params.maxGapPx > 0 ? params.maxGapPx : params.gapFactor * medianHitGap(sparse, false);
   cv::Mat columns = sparse.clone();
   if (gapV > 1) fillLines(sparse, columns, false, gapV, params.edgeRatio);
-  const double gapH = params.maxGapPx > 0 ? params.maxGapPx : params.gapFactor * medianHitGap(columns, true);
+  const double gapH =
+      params.maxGapPx > 0 ? params.maxGapPx : params.gapFactor * medianHitGap(columns, true);
   cv::Mat dense = columns.clone();
   if (gapH > 1) fillLines(columns, dense, true, gapH, params.edgeRatio);
   return dense;

@@ -10,17 +10,21 @@
 namespace sylva::calibration {
 namespace {
 
-const std::vector<double>& requireValues(const CalibrationTable& t, const std::string& key, std::size_t count) {
+const std::vector<double>& requireValues(const CalibrationTable& t, const std::string& key,
+                                         std::size_t count) {
   const std::vector<double>* v = t.find(key);
   if (v == nullptr) throw Error(t.source, "missing " + key);
   if (v->size() != count)
-    throw Error(t.source, key + ": expected " + std::to_string(count) + " numbers, found " + std::to_string(v->size()));
+    throw Error(t.source, key + ": expected " + std::to_string(count) + " numbers, found " +
+                              std::to_string(v->size()));
   for (double d : *v)
     if (!std::isfinite(d)) throw Error(t.source, key + " holds a non-finite number");
   return *v;
 }
 
-double requireScalar(const CalibrationTable& t, const std::string& key) { return requireValues(t, key, 1)[0]; }
+double requireScalar(const CalibrationTable& t, const std::string& key) {
+  return requireValues(t, key, 1)[0];
+}
 
 // P = [K | k] of a rectified KITTI camera: K must be upper triangular with K(2,2) = 1.
 struct KittiProjection {
@@ -31,7 +35,9 @@ struct KittiProjection {
 KittiProjection kittiProjection(const CalibrationTable& t, const std::string& key) {
   const std::vector<double>& P = requireValues(t, key, 12);
   if (P[4] != 0 || P[8] != 0 || P[9] != 0 || std::abs(P[10] - 1.0) > 1e-9 || P[1] != 0)
-    throw Error(t.source, key + " is not a rectified projection matrix [K | k] (K upper triangular, no skew)");
+    throw Error(
+        t.source,
+        key + " is not a rectified projection matrix [K | k] (K upper triangular, no skew)");
   KittiProjection out;
   out.camera.fx = P[0];
   out.camera.cx = P[2];
@@ -84,10 +90,12 @@ void readTable(const CalibrationTable& t, const RigOptions& options, Parts& part
         for (int i = 0; i < 9; ++i) rect.R(i / 3, i % 3) = r[static_cast<std::size_t>(i)];
         rect.validate(t.source + ": R0_rect");
       }
-      parts.kittiTransform =
-          offset * rect * RigidTransform::fromRowMajor34(requireValues(t, "Tr_velo_to_cam", 12), t.source + ": Tr_velo_to_cam");
+      parts.kittiTransform = offset * rect *
+                             RigidTransform::fromRowMajor34(requireValues(t, "Tr_velo_to_cam", 12),
+                                                            t.source + ": Tr_velo_to_cam");
     } else if (t.find("Tr") != nullptr) {
-      parts.kittiTransform = offset * RigidTransform::fromRowMajor34(requireValues(t, "Tr", 12), t.source + ": Tr");
+      parts.kittiTransform =
+          offset * RigidTransform::fromRowMajor34(requireValues(t, "Tr", 12), t.source + ": Tr");
     }
     used = true;
   }
@@ -100,11 +108,15 @@ void readTable(const CalibrationTable& t, const RigOptions& options, Parts& part
     c.cy = K[5];
     if (K[1] != 0 || K[3] != 0 || K[6] != 0 || K[7] != 0 || K[8] != 1)
       throw Error(t.source, "camera_matrix is not [fx 0 cx; 0 fy cy; 0 0 1]");
-    if (t.find("image_width") != nullptr) c.width = static_cast<int>(requireScalar(t, "image_width"));
-    if (t.find("image_height") != nullptr) c.height = static_cast<int>(requireScalar(t, "image_height"));
+    if (t.find("image_width") != nullptr)
+      c.width = static_cast<int>(requireScalar(t, "image_width"));
+    if (t.find("image_height") != nullptr)
+      c.height = static_cast<int>(requireScalar(t, "image_height"));
     if (const std::vector<double>* d = t.find("distortion_coefficients.data")) {
       if (d->size() > 5 && std::any_of(d->begin() + 5, d->end(), [](double v) { return v != 0; }))
-        throw Error(t.source, "distortion beyond plumb_bob's 5 coefficients (k1 k2 p1 p2 k3) is not supported");
+        throw Error(
+            t.source,
+            "distortion beyond plumb_bob's 5 coefficients (k1 k2 p1 p2 k3) is not supported");
       double* dst[5] = {&c.k1, &c.k2, &c.p1, &c.p2, &c.k3};
       for (std::size_t i = 0; i < d->size() && i < 5; ++i) *dst[i] = (*d)[i];
     }
@@ -113,7 +125,8 @@ void readTable(const CalibrationTable& t, const RigOptions& options, Parts& part
     parts.infoSource = t.source;
     used = true;
   }
-  if (const std::vector<double>* v = t.find("values"); v != nullptr && v->size() == 4 && t.values.size() == 1) {
+  if (const std::vector<double>* v = t.find("values");
+      v != nullptr && v->size() == 4 && t.values.size() == 1) {
     PinholeCamera c;
     c.fx = (*v)[0];
     c.fy = (*v)[1];
@@ -132,23 +145,25 @@ void readTable(const CalibrationTable& t, const RigOptions& options, Parts& part
     const char* tKeys[3] = {"t.x", "t.y", "t.z"};
     for (int i = 0; i < 4; ++i) q[i] = requireScalar(t, p + qKeys[i]);
     for (int i = 0; i < 3; ++i) tr[i] = requireScalar(t, p + tKeys[i]);
-    RigidTransform T =
-        RigidTransform::fromQuaternion(q[0], q[1], q[2], q[3], Eigen::Vector3d(tr[0], tr[1], tr[2]), t.source);
-    const bool rellis = t.format == "rellis-transforms" || p.find("os1_cloud_node") != std::string::npos;
+    RigidTransform T = RigidTransform::fromQuaternion(
+        q[0], q[1], q[2], q[3], Eigen::Vector3d(tr[0], tr[1], tr[2]), t.source);
+    const bool rellis =
+        t.format == "rellis-transforms" || p.find("os1_cloud_node") != std::string::npos;
     if (rellis && options.rellisDirection == TransformDirection::Inverted) T = T.inverse();
     parts.yamlTransform = T;
     parts.yamlSource = t.source;
     used = true;
   }
   if (!used)
-    throw Error(t.source, "not a camera or lidar calibration (expected KITTI P2 + Tr / Tr_velo_to_cam, a ROS "
-                          "camera_info, 'fx fy cx cy', or a q/t transforms.yaml)");
+    throw Error(t.source,
+                "not a camera or lidar calibration (expected KITTI P2 + Tr / Tr_velo_to_cam, a ROS "
+                "camera_info, 'fx fy cx cy', or a q/t transforms.yaml)");
 }
 
 }  // namespace
 
-Rig rigFromTables(const std::vector<const CalibrationTable*>& tables, cv::Size imageSize, const std::string& imageSubject,
-                  const RigOptions& options) {
+Rig rigFromTables(const std::vector<const CalibrationTable*>& tables, cv::Size imageSize,
+                  const std::string& imageSubject, const RigOptions& options) {
   if (tables.empty()) throw Error("calibration", "no calibration file");
   Parts parts;
   for (const CalibrationTable* t : tables) readTable(*t, options, parts);
@@ -170,7 +185,8 @@ Rig rigFromTables(const std::vector<const CalibrationTable*>& tables, cv::Size i
     rig.lidarToCamera = *parts.kittiTransform;
     rig.transformSource = parts.kittiSource;
   } else {
-    throw Error(first, "no lidar -> camera transform (expected Tr_velo_to_cam, Tr or a transforms.yaml)");
+    throw Error(first,
+                "no lidar -> camera transform (expected Tr_velo_to_cam, Tr or a transforms.yaml)");
   }
   if (parts.simulator) {
     rig.camera.cx -= 0.5;
@@ -178,8 +194,9 @@ Rig rigFromTables(const std::vector<const CalibrationTable*>& tables, cv::Size i
   }
   if (imageSize.width > 0 && imageSize.height > 0) {
     if (rig.camera.width > 0 && rig.camera.size() != imageSize)
-      throw Error(imageSubject, "image is " + std::to_string(imageSize.width) + "x" + std::to_string(imageSize.height) +
-                                    " but " + rig.cameraSource + " says " + std::to_string(rig.camera.width) + "x" +
+      throw Error(imageSubject, "image is " + std::to_string(imageSize.width) + "x" +
+                                    std::to_string(imageSize.height) + " but " + rig.cameraSource +
+                                    " says " + std::to_string(rig.camera.width) + "x" +
                                     std::to_string(rig.camera.height));
     rig.camera.width = imageSize.width;
     rig.camera.height = imageSize.height;
@@ -198,7 +215,8 @@ void attachRig(Frame& frame, const RigOptions& options) {
     size = cam->image.size();
     subject = cam->source;
   }
-  frame.calibration.rig = std::make_shared<const Rig>(rigFromTables(tables, size, subject, options));
+  frame.calibration.rig =
+      std::make_shared<const Rig>(rigFromTables(tables, size, subject, options));
 }
 
 const char* directionName(TransformDirection d) noexcept {

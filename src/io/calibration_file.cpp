@@ -10,7 +10,8 @@ namespace {
 
 bool hasKeyEndingWith(const CalibrationTable& t, const std::string& tail) {
   for (const auto& entry : t.values)
-    if (entry.first.size() >= tail.size() && entry.first.compare(entry.first.size() - tail.size(), tail.size(), tail) == 0)
+    if (entry.first.size() >= tail.size() &&
+        entry.first.compare(entry.first.size() - tail.size(), tail.size(), tail) == 0)
       return true;
   return false;
 }
@@ -19,7 +20,8 @@ std::string formatOf(const CalibrationTable& t) {
   if (t.find("P2") != nullptr && t.find("Tr_velo_to_cam") != nullptr) return "kitti-object";
   if (t.find("P2") != nullptr && t.find("Tr") != nullptr) return "kitti-odometry";
   if (t.find("camera_matrix.data") != nullptr) return "ros-camera-info";
-  if (const auto* v = t.find("values"); v != nullptr && v->size() == 4 && t.values.size() == 1) return "rellis-camera-info";
+  if (const auto* v = t.find("values"); v != nullptr && v->size() == 4 && t.values.size() == 1)
+    return "rellis-camera-info";
   if (hasKeyEndingWith(t, "q.w")) {
     if (t.text.find("os1_cloud_node") != std::string::npos) return "rellis-transforms";
     if (t.text.find("lidar-camera:") != std::string::npos) return "sim-transforms";

@@ -28,7 +28,8 @@ const char* kTransforms =
     "os1_cloud_node-pylon_camera_node:\n  q:\n    w: 0.5\n    x: -0.5\n    y: 0.5\n    z: -0.5\n"
     "  t:\n    x: 0.1\n    y: 0.2\n    z: 0.3\n";
 
-Rig rigOfFiles(const std::vector<std::filesystem::path>& files, cv::Size size = {}, const RigOptions& o = {}) {
+Rig rigOfFiles(const std::vector<std::filesystem::path>& files, cv::Size size = {},
+               const RigOptions& o = {}) {
   std::vector<CalibrationTable> tables;
   for (const auto& f : files) tables.push_back(io::readCalibrationFile(f));
   std::vector<const CalibrationTable*> ptrs;
@@ -50,7 +51,8 @@ TEST(CalibrationFiles, FormatsAreRecognisedAndRead) {
   const Rig k = rigOfFiles({kitti}, {1242, 375});
   EXPECT_EQ(k.camera.width, 1242);
   EXPECT_DOUBLE_EQ(k.camera.fx, 700);
-  // P2's fourth column becomes the camera offset K^-1 k (z = 0.004, y = (-0.3 - 180 * 0.004) / 700).
+  // P2's fourth column becomes the camera offset K^-1 k (z = 0.004, y = (-0.3 - 180 * 0.004) /
+  // 700).
   EXPECT_NEAR(k.lidarToCamera.t.z(), -0.27 + 0.004, 1e-12);
   EXPECT_NEAR(k.lidarToCamera.t.y(), -0.08 + (-0.3 - 180 * 0.004) / 700, 1e-12);
 
@@ -74,36 +76,48 @@ TEST(CalibrationFiles, FormatsAreRecognisedAndRead) {
 
 TEST(CalibrationFiles, BadFilesNameTheFile) {
   test::ScratchDir dir;
-  auto expectError = [&](const std::string& name, const std::string& text, const std::string& what) {
+  auto expectError = [&](const std::string& name, const std::string& text,
+                         const std::string& what) {
     const auto f = test::writeCalib(dir, name, text);
     const std::string msg = test::errorOf([&] { rigOfFiles({f}, {1242, 375}); });
     EXPECT_EQ(msg.rfind(f.string(), 0), 0u) << name << ": " << msg;
     EXPECT_NE(msg.find(what), std::string::npos) << name << ": " << msg;
   };
   // Missing keys.
-  expectError("no_tr.txt", "P2: 700 0 600 0 0 700 180 0 0 0 1 0\nR0_rect: 1 0 0 0 1 0 0 0 1\n", "no lidar -> camera transform");
-  expectError("no_p2.txt", "R0_rect: 1 0 0 0 1 0 0 0 1\nTr_velo_to_cam: 0 -1 0 0 0 0 -1 0 1 0 0 0\n", "missing P2");
-  expectError("short_tr.txt", "P2: 700 0 600 0 0 700 180 0 0 0 1 0\nTr: 0 -1 0 0 0 0 -1 0 1 0 0\n", "expected 12 numbers");
+  expectError("no_tr.txt", "P2: 700 0 600 0 0 700 180 0 0 0 1 0\nR0_rect: 1 0 0 0 1 0 0 0 1\n",
+              "no lidar -> camera transform");
+  expectError("no_p2.txt",
+              "R0_rect: 1 0 0 0 1 0 0 0 1\nTr_velo_to_cam: 0 -1 0 0 0 0 -1 0 1 0 0 0\n",
+              "missing P2");
+  expectError("short_tr.txt", "P2: 700 0 600 0 0 700 180 0 0 0 1 0\nTr: 0 -1 0 0 0 0 -1 0 1 0 0\n",
+              "expected 12 numbers");
   expectError("not_calib.txt", "a: 1 2 3\n", "not a camera or lidar calibration");
   // NaN.
-  expectError("nan.txt", "P2: 700 0 nan 0 0 700 180 0 0 0 1 0\nTr: 0 -1 0 0 0 0 -1 0 1 0 0 0\n", "non-finite");
+  expectError("nan.txt", "P2: 700 0 nan 0 0 700 180 0 0 0 1 0\nTr: 0 -1 0 0 0 0 -1 0 1 0 0 0\n",
+              "non-finite");
   // Singular rotation (a zero row), and a scaled one.
-  expectError("singular.txt", "P2: 700 0 600 0 0 700 180 0 0 0 1 0\nTr: 0 -1 0 0 0 0 0 0 1 0 0 0\n", "not a rotation");
-  expectError("scaled.txt", "P2: 700 0 600 0 0 700 180 0 0 0 1 0\nTr: 0 -2 0 0 0 0 -2 0 2 0 0 0\n", "not a rotation");
-  expectError("zero_f.txt", "P2: 0 0 600 0 0 700 180 0 0 0 1 0\nTr: 0 -1 0 0 0 0 -1 0 1 0 0 0\n", "focal lengths");
+  expectError("singular.txt", "P2: 700 0 600 0 0 700 180 0 0 0 1 0\nTr: 0 -1 0 0 0 0 0 0 1 0 0 0\n",
+              "not a rotation");
+  expectError("scaled.txt", "P2: 700 0 600 0 0 700 180 0 0 0 1 0\nTr: 0 -2 0 0 0 0 -2 0 2 0 0 0\n",
+              "not a rotation");
+  expectError("zero_f.txt", "P2: 0 0 600 0 0 700 180 0 0 0 1 0\nTr: 0 -1 0 0 0 0 -1 0 1 0 0 0\n",
+              "focal lengths");
   // YAML: a transform without its translation, a zero quaternion.
   const auto info = test::writeCalib(dir, "info.yaml", kCameraInfo);
-  const auto noT = test::writeCalib(dir, "no_t.yaml", "pair:\n  q:\n    w: 1\n    x: 0\n    y: 0\n    z: 0\n");
+  const auto noT =
+      test::writeCalib(dir, "no_t.yaml", "pair:\n  q:\n    w: 1\n    x: 0\n    y: 0\n    z: 0\n");
   std::string msg = test::errorOf([&] { rigOfFiles({info, noT}); });
   EXPECT_EQ(msg.rfind(noT.string(), 0), 0u) << msg;
   EXPECT_NE(msg.find("missing pair.t.x"), std::string::npos) << msg;
-  const auto zeroQ = test::writeCalib(dir, "zero_q.yaml", "pair:\n  q: {w: 0, x: 0, y: 0, z: 0}\n  t: {x: 0, y: 0, z: 0}\n");
+  const auto zeroQ = test::writeCalib(
+      dir, "zero_q.yaml", "pair:\n  q: {w: 0, x: 0, y: 0, z: 0}\n  t: {x: 0, y: 0, z: 0}\n");
   msg = test::errorOf([&] { rigOfFiles({info, zeroQ}); });
   EXPECT_EQ(msg.rfind(zeroQ.string(), 0), 0u) << msg;
   // An image of the wrong size for its camera_info names the image and the camera_info.
   const auto tf = test::writeCalib(dir, "tf.yaml", kTransforms);
   msg = test::errorOf([&] { rigOfFiles({info, tf}, {320, 240}); });
-  EXPECT_EQ(msg.rfind("img.png: image is 320x240 but " + info.string() + " says 640x480", 0), 0u) << msg;
+  EXPECT_EQ(msg.rfind("img.png: image is 320x240 but " + info.string() + " says 640x480", 0), 0u)
+      << msg;
   // A missing file and a YAML syntax error.
   msg = test::errorOf([&] { io::readCalibrationFile(dir / "absent.txt"); });
   EXPECT_EQ(msg, (dir / "absent.txt").string() + ": file not found");

@@ -11,7 +11,8 @@
 
 namespace sylva::test {
 
-inline std::filesystem::path writeCalib(const ScratchDir& dir, const std::string& name, const std::string& text) {
+inline std::filesystem::path writeCalib(const ScratchDir& dir, const std::string& name,
+                                        const std::string& text) {
   writeText(dir / name, text);
   return dir / name;
 }

@@ -33,7 +33,8 @@ TEST(PmdDecode, RecoversDistanceAmplitudeOffsetAndWraps) {
   }
   double A[4];
   encodePmd(9.0, 100.0, 1000.0, kF, A);
-  EXPECT_NEAR(decodePmd(A[0], A[1], A[2], A[3], kF).distanceM, 9.0 - 7.4948, 1e-3);  // 9 m reads ~1.5 m
+  EXPECT_NEAR(decodePmd(A[0], A[1], A[2], A[3], kF).distanceM, 9.0 - 7.4948,
+              1e-3);  // 9 m reads ~1.5 m
 }
 
 TEST(PmdDecode, MatchesTheDissertationFormulasLiterally) {
@@ -41,9 +42,10 @@ TEST(PmdDecode, MatchesTheDissertationFormulasLiterally) {
   const double a1 = 1300, a2 = 1700, a3 = 900, a4 = 1100;
   const PmdSample s = decodePmd(a1, a2, a3, a4, kF);
   EXPECT_NEAR(s.phase, std::atan((a1 - a3) / (a2 - a4)), 1e-12);
-  EXPECT_NEAR(s.distanceM, kSpeedOfLightMps * s.phase / (4 * M_PI * kF), 1e-12);                 // eq. 2.8
-  EXPECT_NEAR(s.amplitude, std::sqrt((a1 - a3) * (a1 - a3) + (a2 - a4) * (a2 - a4)) / 2, 1e-12);  // eq. 2.9
-  EXPECT_NEAR(s.offset, (a1 + a2 + a3 + a4) / 4, 1e-12);                                          // eq. 2.10
+  EXPECT_NEAR(s.distanceM, kSpeedOfLightMps * s.phase / (4 * M_PI * kF), 1e-12);  // eq. 2.8
+  EXPECT_NEAR(s.amplitude, std::sqrt((a1 - a3) * (a1 - a3) + (a2 - a4) * (a2 - a4)) / 2,
+              1e-12);                                     // eq. 2.9
+  EXPECT_NEAR(s.offset, (a1 + a2 + a3 + a4) / 4, 1e-12);  // eq. 2.10
   const PmdSample flat = decodePmd(500, 500, 500, 500, kF);
   EXPECT_EQ(flat.amplitude, 0.0);
   EXPECT_EQ(flat.distanceM, 0.0);
@@ -61,11 +63,12 @@ TEST(PmdDecode, ImageOverloadMatchesScalarAndRejectsBadInput) {
   const PmdDecoded d = decodePmd(A[0], A[1], A[2], A[3], kF);
   for (int y = 0; y < 3; ++y)
     for (int x = 0; x < 5; ++x) {
-      const PmdSample s = decodePmd(A[0].at<float>(y, x), A[1].at<float>(y, x), A[2].at<float>(y, x),
-                                    A[3].at<float>(y, x), kF);
+      const PmdSample s = decodePmd(A[0].at<float>(y, x), A[1].at<float>(y, x),
+                                    A[2].at<float>(y, x), A[3].at<float>(y, x), kF);
       EXPECT_FLOAT_EQ(d.distance.at<float>(y, x), static_cast<float>(s.distanceM));
       EXPECT_FLOAT_EQ(d.amplitude.at<float>(y, x), static_cast<float>(s.amplitude));
-      EXPECT_NEAR(d.distance.at<float>(y, x), std::fmod(0.4 * (y * 5 + x), pmdAmbiguityRangeM(kF)), 2e-3);
+      EXPECT_NEAR(d.distance.at<float>(y, x), std::fmod(0.4 * (y * 5 + x), pmdAmbiguityRangeM(kF)),
+                  2e-3);
     }
   EXPECT_THROW(decodePmd(A[0], A[1], A[2], cv::Mat(2, 5, CV_32F, 0.0f), kF), Error);
   EXPECT_THROW(decodePmd(A[0], A[1], A[2], cv::Mat(3, 5, CV_8U, 0.0), kF), Error);

@@ -22,7 +22,9 @@ namespace {
 
 struct Share {
   std::size_t points = 0, hits = 0;
-  double value() const { return points ? static_cast<double>(hits) / static_cast<double>(points) : 0.0; }
+  double value() const {
+    return points ? static_cast<double>(hits) / static_cast<double>(points) : 0.0;
+  }
 };
 
 template <class PixelClass>
@@ -40,7 +42,8 @@ Share vegetationShare(const Frame& f, const std::set<std::uint32_t>& veg, PixelC
 
 TEST(ProjectionData, RellisDirectionIsTheOneThatPutsVegetationOnVegetation) {
   SYLVA_REQUIRE_DATA("rellis3d-example");
-  const io::FrameDataset ds = io::openFrameDataset("rellis:" + test::dataPath("rellis3d-example").string());
+  const io::FrameDataset ds =
+      io::openFrameDataset("rellis:" + test::dataPath("rellis3d-example").string());
   ASSERT_FALSE(ds.items.empty());
   const std::set<std::uint32_t> veg = {3, 4, 19};  // grass, tree, bush
   Share share[2];
@@ -51,10 +54,11 @@ TEST(ProjectionData, RellisDirectionIsTheOneThatPutsVegetationOnVegetation) {
     attachRig(f, o);
     const cv::Mat& classes = f.camera()->truth->classes;
     ASSERT_EQ(classes.type(), CV_8UC1);
-    share[static_cast<int>(d)] =
-        vegetationShare(f, veg, [&](std::int32_t px) -> std::uint32_t { return classes.ptr<std::uint8_t>()[px]; });
-    std::printf("[ rellis   ] %-10s %zu vegetation points in view, %.3f on vegetation pixels\n", directionName(d),
-                share[static_cast<int>(d)].points, share[static_cast<int>(d)].value());
+    share[static_cast<int>(d)] = vegetationShare(
+        f, veg, [&](std::int32_t px) -> std::uint32_t { return classes.ptr<std::uint8_t>()[px]; });
+    std::printf("[ rellis   ] %-10s %zu vegetation points in view, %.3f on vegetation pixels\n",
+                directionName(d), share[static_cast<int>(d)].points,
+                share[static_cast<int>(d)].value());
   }
   const Share& chosen = share[static_cast<int>(RigOptions{}.rellisDirection)];
   const Share& other = share[1 - static_cast<int>(RigOptions{}.rellisDirection)];
@@ -77,7 +81,8 @@ Share ownClassAwayFromEdges(const Frame& f, int r) {
     const std::uint8_t centre = classes.at<std::uint8_t>(row, col);
     bool uniform = true;
     for (int dy = -r; dy <= r && uniform; ++dy)
-      for (int dx = -r; dx <= r && uniform; ++dx) uniform = classes.at<std::uint8_t>(row + dy, col + dx) == centre;
+      for (int dx = -r; dx <= r && uniform; ++dx)
+        uniform = classes.at<std::uint8_t>(row + dy, col + dx) == centre;
     if (!uniform) continue;
     ++s.points;
     s.hits += (c.labels[i] & 0xFFFFu) == centre ? 1 : 0;
@@ -88,7 +93,8 @@ Share ownClassAwayFromEdges(const Frame& f, int r) {
 TEST(ProjectionData, SimulatorPointsLandOnTheirOwnClass) {
   test::ScratchDir dir;
   for (const char* preset : {"forest-trail", "corn-field", "campus", "off-road-tall-grass"}) {
-    const std::string cmd = test::cliPath().string() + " synth scene --quiet --threads 2 --size 320x240 --seed 11 --preset " +
+    const std::string cmd = test::cliPath().string() +
+                            " synth scene --quiet --threads 2 --size 320x240 --seed 11 --preset " +
                             preset + " --out '" + (dir / preset).string() + "' > /dev/null 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
     const io::FrameDataset ds = io::openFrameDataset("sim:" + (dir / preset).string());
@@ -97,7 +103,8 @@ TEST(ProjectionData, SimulatorPointsLandOnTheirOwnClass) {
     ASSERT_NE(f.camera(), nullptr);
     ASSERT_TRUE(f.camera()->truth.has_value());
     const Share s = ownClassAwayFromEdges(f, 2);
-    std::printf("[ sim      ] %-20s %zu points away from edges, %.4f on their own class\n", preset, s.points, s.value());
+    std::printf("[ sim      ] %-20s %zu points away from edges, %.4f on their own class\n", preset,
+                s.points, s.value());
     EXPECT_GT(s.points, 2000u) << preset;
     EXPECT_GE(s.value(), 0.95) << preset;
   }

@@ -61,7 +61,8 @@ TEST(PinholeCamera, DistortionMatchesOpenCvProjectPoints) {
     pts.emplace_back(xy(rng) * zz, xy(rng) * zz, zz);
   }
   std::vector<cv::Point2d> ref;
-  cv::projectPoints(pts, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), cv::Mat(cam.matrix()), cam.distortionCoefficients(), ref);
+  cv::projectPoints(pts, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), cv::Mat(cam.matrix()),
+                    cam.distortionCoefficients(), ref);
   double worst = 0;
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const cv::Point2d p = cam.pixelOf(pts[i].x / pts[i].z, pts[i].y / pts[i].z);
@@ -71,8 +72,9 @@ TEST(PinholeCamera, DistortionMatchesOpenCvProjectPoints) {
   // Round trip: undistorting our pixels gives back the normalised coordinates.
   std::vector<cv::Point2d> pix, back;
   for (const auto& q : pts) pix.push_back(cam.pixelOf(q.x / q.z, q.y / q.z));
-  cv::undistortPoints(pix, back, cv::Mat(cam.matrix()), cam.distortionCoefficients(), cv::noArray(), cv::noArray(),
-                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-12));
+  cv::undistortPoints(
+      pix, back, cv::Mat(cam.matrix()), cam.distortionCoefficients(), cv::noArray(), cv::noArray(),
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-12));
   for (std::size_t i = 0; i < pts.size(); ++i) {
     EXPECT_NEAR(back[i].x, pts[i].x / pts[i].z, 1e-6);
     EXPECT_NEAR(back[i].y, pts[i].y / pts[i].z, 1e-6);
@@ -81,13 +83,14 @@ TEST(PinholeCamera, DistortionMatchesOpenCvProjectPoints) {
 
 TEST(ProjectCloud, PointsBehindOrBesideTheCameraNeverLand) {
   Rig rig = test::forwardRig(320, 240, 200);
-  rig.camera.k1 = -0.4;  // barrel: r (1 + k1 r^2) folds far-off-axis rays back into the image unless guarded
+  rig.camera.k1 =
+      -0.4;  // barrel: r (1 + k1 r^2) folds far-off-axis rays back into the image unless guarded
   std::vector<std::array<float, 3>> pts;
   for (int i = 0; i < 200; ++i) {
     const float a = static_cast<float>(i) * 0.0314f;
-    pts.push_back({-5.f - a, std::sin(a) * 0.5f, std::cos(a) * 0.5f});    // behind: lidar x < 0
-    pts.push_back({0.05f, std::sin(a) * 3.f, std::cos(a) * 3.f});          // camera z = 0.05 < minDepth
-    pts.push_back({1.f, 30.f * std::sin(a), 30.f * std::cos(a)});          // 88 degrees off axis
+    pts.push_back({-5.f - a, std::sin(a) * 0.5f, std::cos(a) * 0.5f});  // behind: lidar x < 0
+    pts.push_back({0.05f, std::sin(a) * 3.f, std::cos(a) * 3.f});  // camera z = 0.05 < minDepth
+    pts.push_back({1.f, 30.f * std::sin(a), 30.f * std::cos(a)});  // 88 degrees off axis
   }
   const CloudProjection proj = projectCloud(cloudOf(pts), rig);
   EXPECT_EQ(proj.landed, 0u);
@@ -98,7 +101,8 @@ TEST(ProjectCloud, PointsBehindOrBesideTheCameraNeverLand) {
 TEST(ProjectCloud, ZBufferKeepsTheNearPoint) {
   const Rig rig = test::forwardRig(101, 101, 100);
   // Same ray, far point first in file order, then the near one, then a farther one again.
-  const CloudProjection proj = projectCloud(cloudOf({{20.f, 2.f, 1.f}, {5.f, 0.5f, 0.25f}, {40.f, 4.f, 2.f}}), rig);
+  const CloudProjection proj =
+      projectCloud(cloudOf({{20.f, 2.f, 1.f}, {5.f, 0.5f, 0.25f}, {40.f, 4.f, 2.f}}), rig);
   ASSERT_EQ(proj.landed, 3u);
   EXPECT_EQ(proj.kept, 1u);
   EXPECT_EQ(proj.pixel[0], proj.pixel[1]);
@@ -160,7 +164,8 @@ TEST(KittiRig, ObjectCalibEqualsTheMatrixProduct) {
     for (int i = 0; i < 9; ++i) Rr(i / 3, i % 3) = R0[static_cast<std::size_t>(i)];
     for (int i = 0; i < 12; ++i) Tv(i / 4, i % 4) = Tr[static_cast<std::size_t>(i)];
     const cv::Matx34d M = P2 * Rr * Tv;
-    for (const cv::Vec4d& X : {cv::Vec4d(10, 2, -1, 1), cv::Vec4d(25, -6, 0.5, 1), cv::Vec4d(6, 0.3, -1.5, 1)}) {
+    for (const cv::Vec4d& X :
+         {cv::Vec4d(10, 2, -1, 1), cv::Vec4d(25, -6, 0.5, 1), cv::Vec4d(6, 0.3, -1.5, 1)}) {
       const cv::Vec3d x = M * X;
       const Eigen::Vector3d pc = rig.lidarToCamera.apply({X[0], X[1], X[2]});
       const cv::Point2d ours = rig.camera.pixelOf(pc.x() / pc.z(), pc.y() / pc.z());
@@ -172,7 +177,8 @@ TEST(KittiRig, ObjectCalibEqualsTheMatrixProduct) {
 
 TEST(KittiRig, OdometryCalibUsesP2TimesTr) {
   SYLVA_REQUIRE_DATA("semantickitti-mini");
-  const CalibrationTable t = io::readCalibrationFile(test::dataPath("semantickitti-mini/sequences/00/calib.txt"));
+  const CalibrationTable t =
+      io::readCalibrationFile(test::dataPath("semantickitti-mini/sequences/00/calib.txt"));
   EXPECT_EQ(t.format, "kitti-odometry");
   const Rig rig = rigFromTables({&t}, {1241, 376});
   const auto& P = *t.find("P2");

@@ -21,8 +21,18 @@ class ProjectCli : public CliTest {
  protected:
   std::vector<std::string> rellisArgs(const std::string& out) const {
     const fs::path d = dataPath("rellis3d-example");
-    return {"project", "--cloud", (d / "000104.bin").string(), "--image", (d / "frame000104-1581624663_149.jpg").string(),
-            "--calib", (d / "transforms.yaml").string(), "--camera-info", (d / "camera_info.txt").string(), "--out", out, "-q"};
+    return {"project",
+            "--cloud",
+            (d / "000104.bin").string(),
+            "--image",
+            (d / "frame000104-1581624663_149.jpg").string(),
+            "--calib",
+            (d / "transforms.yaml").string(),
+            "--camera-info",
+            (d / "camera_info.txt").string(),
+            "--out",
+            out,
+            "-q"};
   }
   std::string write(const std::string& name, const std::string& text) const {
     std::ofstream(path(name)) << text;
@@ -58,8 +68,8 @@ TEST_F(ProjectCli, RellisAndKittiFramesGiveOverlayDioiPointsAndReport) {
 
   const fs::path k = dataPath("kitti-object-samples");
   const CliResult kr = run({"project", "--cloud", (k / "velodyne/000001.bin").string(), "--image",
-                            (k / "image_2/000001.png").string(), "--calib", (k / "calib/000001.txt").string(), "--out",
-                            path("kitti"), "-q"});
+                            (k / "image_2/000001.png").string(), "--calib",
+                            (k / "calib/000001.txt").string(), "--out", path("kitti"), "-q"});
   ASSERT_EQ(kr.code, 0) << kr.err;
   EXPECT_GT(readJson(dir() / "kitti/report.json")["items"][0]["landed"].get<int>(), 10000);
   // A rerun needs --overwrite.
@@ -72,8 +82,10 @@ TEST_F(ProjectCli, RellisAndKittiFramesGiveOverlayDioiPointsAndReport) {
 TEST_F(ProjectCli, BadInputIsOneErrorLineNamingTheFileAndNothingWritten) {
   SYLVA_REQUIRE_DATA("rellis3d-example");
   const fs::path d = dataPath("rellis3d-example");
-  auto expectFailure = [&](std::vector<std::string> args, const std::string& file, const std::string& what) {
-    const std::string out = path("out_" + std::to_string(args.size()) + "_" + fs::path(file).filename().string());
+  auto expectFailure = [&](std::vector<std::string> args, const std::string& file,
+                           const std::string& what) {
+    const std::string out =
+        path("out_" + std::to_string(args.size()) + "_" + fs::path(file).filename().string());
     args.insert(args.end(), {"--out", out, "-q"});
     const CliResult r = run(args);
     EXPECT_EQ(r.code, 1) << r.err;
@@ -83,28 +95,41 @@ TEST_F(ProjectCli, BadInputIsOneErrorLineNamingTheFileAndNothingWritten) {
     EXPECT_NE(lines[0].find(what), std::string::npos) << lines[0];
     expectNothingWritten(out);
   };
-  const std::string cloud = (d / "000104.bin").string(), image = (d / "frame000104-1581624663_149.jpg").string();
+  const std::string cloud = (d / "000104.bin").string(),
+                    image = (d / "frame000104-1581624663_149.jpg").string();
   const std::string info = (d / "camera_info.txt").string(), tf = (d / "transforms.yaml").string();
   // Missing keys / NaN / singular rotation in the transform.
-  const std::string noT = write("no_t.yaml", "os1_cloud_node-pylon_camera_node:\n  q: {w: 1, x: 0, y: 0, z: 0}\n");
-  expectFailure({"project", "--cloud", cloud, "--image", image, "--calib", noT, "--camera-info", info}, noT, "missing");
-  const std::string nanQ = write("nan.yaml", "os1_cloud_node-pylon_camera_node:\n  q: {w: nan, x: 0, y: 0, z: 0}\n"
-                                             "  t: {x: 0, y: 0, z: 0}\n");
-  expectFailure({"project", "--cloud", cloud, "--image", image, "--calib", nanQ, "--camera-info", info}, nanQ,
-                "non-finite");
-  const std::string singular = write("singular.txt", "P2: 700 0 600 0 0 700 180 0 0 0 1 0\nTr: 0 0 0 0 0 0 -1 0 1 0 0 0\n");
-  expectFailure({"project", "--cloud", cloud, "--image", image, "--calib", singular}, singular, "not a rotation");
+  const std::string noT =
+      write("no_t.yaml", "os1_cloud_node-pylon_camera_node:\n  q: {w: 1, x: 0, y: 0, z: 0}\n");
+  expectFailure(
+      {"project", "--cloud", cloud, "--image", image, "--calib", noT, "--camera-info", info}, noT,
+      "missing");
+  const std::string nanQ =
+      write("nan.yaml",
+            "os1_cloud_node-pylon_camera_node:\n  q: {w: nan, x: 0, y: 0, z: 0}\n"
+            "  t: {x: 0, y: 0, z: 0}\n");
+  expectFailure(
+      {"project", "--cloud", cloud, "--image", image, "--calib", nanQ, "--camera-info", info}, nanQ,
+      "non-finite");
+  const std::string singular =
+      write("singular.txt", "P2: 700 0 600 0 0 700 180 0 0 0 1 0\nTr: 0 0 0 0 0 0 -1 0 1 0 0 0\n");
+  expectFailure({"project", "--cloud", cloud, "--image", image, "--calib", singular}, singular,
+                "not a rotation");
   // An image of the wrong size for its camera_info.
   const std::string info640 = write("camera_info.yaml",
-                                    "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: [500, 0, 320, 0, 500, 240, 0, 0, 1]\n"
+                                    "image_width: 640\nimage_height: 480\ncamera_matrix:\n  data: "
+                                    "[500, 0, 320, 0, 500, 240, 0, 0, 1]\n"
                                     "distortion_coefficients:\n  data: [0, 0, 0, 0, 0]\n");
-  expectFailure({"project", "--cloud", cloud, "--image", image, "--calib", tf, "--camera-info", info640}, image,
-                "but " + info640 + " says 640x480");
+  expectFailure(
+      {"project", "--cloud", cloud, "--image", image, "--calib", tf, "--camera-info", info640},
+      image, "but " + info640 + " says 640x480");
   // A scan with no point in view: a transform that puts the camera 100 m above every point,
   // looking up (identity rotation: camera z = lidar z - 100 < 0 for all points).
-  const std::string up = write("up.yaml", "pair:\n  q: {w: 1, x: 0, y: 0, z: 0}\n  t: {x: 0, y: 0, z: -100}\n");
-  expectFailure({"project", "--cloud", cloud, "--image", image, "--calib", up, "--camera-info", info}, cloud,
-                "no point of the scan lands");
+  const std::string up =
+      write("up.yaml", "pair:\n  q: {w: 1, x: 0, y: 0, z: 0}\n  t: {x: 0, y: 0, z: -100}\n");
+  expectFailure(
+      {"project", "--cloud", cloud, "--image", image, "--calib", up, "--camera-info", info}, cloud,
+      "no point of the scan lands");
   // A bad option value names the option (exit 64).
   std::vector<std::string> args = rellisArgs(path("bad_direction"));
   args.insert(args.end(), {"--rellis-direction", "sideways"});

@@ -4,8 +4,8 @@
 // Contract
 // - Camera frame: OpenCV axes, x right, y down, z forward (the optical axis), metres.
 // - Pixel coordinates are continuous with pixel centres at integers (OpenCV / KITTI convention):
-//   the point on the optical axis lands on (cx, cy); pixel (col, row) covers [col - 0.5, col + 0.5).
-//   pixelIndex() rounds to the nearest centre.
+//   the point on the optical axis lands on (cx, cy); pixel (col, row) covers [col - 0.5, col +
+//   0.5). pixelIndex() rounds to the nearest centre.
 // - Distortion applies to the normalised coordinates (x, y) = (X / Z, Y / Z), r^2 = x^2 + y^2:
 //     x' = x (1 + k1 r^2 + k2 r^4 + k3 r^6) + 2 p1 x y + p2 (r^2 + 2 x^2)
 //     y' = y (1 + k1 r^2 + k2 r^4 + k3 r^6) + p1 (r^2 + 2 y^2) + 2 p2 x y
@@ -14,7 +14,8 @@
 //   the others).
 // - width / height: the image the intrinsics belong to; 0 = not stated by the calibration file
 //   (RELLIS camera_info.txt, KITTI calib.txt): take the image's size (calibration::attachRig).
-// - validate(subject): fx, fy > 0, every number finite, size >= 0 — else sylva::Error(subject, ...).
+// - validate(subject): fx, fy > 0, every number finite, size >= 0 — else sylva::Error(subject,
+// ...).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -28,7 +29,9 @@ struct PinholeCamera {
   double fx = 0, fy = 0, cx = 0, cy = 0;
   double k1 = 0, k2 = 0, p1 = 0, p2 = 0, k3 = 0;
 
-  bool hasDistortion() const noexcept { return k1 != 0 || k2 != 0 || p1 != 0 || p2 != 0 || k3 != 0; }
+  bool hasDistortion() const noexcept {
+    return k1 != 0 || k2 != 0 || p1 != 0 || p2 != 0 || k3 != 0;
+  }
   cv::Size size() const noexcept { return {width, height}; }
 
   // Normalised coordinates (X / Z, Y / Z) -> continuous pixel coordinates (distortion applied).

@@ -13,7 +13,8 @@
 //   per-pixel work (the z-buffer is zeroed memory touched only where points land).
 // - depthImage(): CV_32FC1 camera z of the kept point, +inf where no point landed (the sparse
 //   DIoI); pointOfPixel(): CV_32SC1 index of the kept point, -1 none. Both allocate an image.
-// - densifyDepth(sparse, params): the dense DIoI from a CV_32FC1 sparse one (+inf = no point). Holes are filled along image columns, then
+// - densifyDepth(sparse, params): the dense DIoI from a CV_32FC1 sparse one (+inf = no point).
+// Holes are filled along image columns, then
 //   along rows, between two hits at most maxGapPx apart (0 = automatic: gapFactor x the median gap
 //   between neighbouring hits of the same column / row); a gap whose ends differ by more than
 //   edgeRatio (relative) is a depth edge: each half takes its own end's depth (no surface is
@@ -39,10 +40,10 @@
 namespace sylva::calibration {
 
 struct ProjectionParams {
-  double minDepthM = 0.1;   // points nearer than this (camera z) do not land
-  double maxGapPx = 0;      // densification: largest hole bridged (pixels); 0 = automatic
-  double gapFactor = 2.5;   // automatic maxGapPx = gapFactor x median gap between hits
-  double edgeRatio = 0.1;   // relative depth jump treated as an edge when densifying
+  double minDepthM = 0.1;  // points nearer than this (camera z) do not land
+  double maxGapPx = 0;     // densification: largest hole bridged (pixels); 0 = automatic
+  double gapFactor = 2.5;  // automatic maxGapPx = gapFactor x median gap between hits
+  double edgeRatio = 0.1;  // relative depth jump treated as an edge when densifying
 
   static const ParamTable<ProjectionParams>& table();
   void validate(const std::string& prefix = "projection") const;
@@ -68,7 +69,8 @@ struct CloudProjection {
   cv::Mat pointOfPixel() const;  // CV_32SC1 kept point index, -1 = none
 };
 
-CloudProjection projectCloud(const PointCloud& cloud, const Rig& rig, const ProjectionParams& params = {});
+CloudProjection projectCloud(const PointCloud& cloud, const Rig& rig,
+                             const ProjectionParams& params = {});
 
 cv::Mat densifyDepth(const cv::Mat& sparseDepth, const ProjectionParams& params = {});
 cv::Mat imageOfInterest(const cv::Mat& denseDepth);

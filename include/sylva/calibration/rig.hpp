@@ -6,15 +6,18 @@
 //   (OpenCV axes): p_cam = R p_lidar + t. For KITTI the "camera" is the rectified image_2 and the
 //   transform includes the rectification and P2's baseline offset: with P2 = [K | k],
 //     object:   x ~ P2 R0_rect Tr_velo_to_cam X  =  K (R0_rect Tr X + K^-1 k)
-//     odometry: x ~ P2 Tr X                      =  K (Tr X + K^-1 k)      (SemanticKITTI, no R0_rect)
+//     odometry: x ~ P2 Tr X                      =  K (Tr X + K^-1 k)      (SemanticKITTI, no
+//     R0_rect)
 // - Formats (CalibrationTable::format) and what each contributes (docs/formats.md "Calibration"):
-//     "kitti-object"        P2, R0_rect, Tr_velo_to_cam             camera (no size, no distortion) + transform
-//     "kitti-odometry"      P2, Tr                                  camera + transform
-//     "ros-camera-info"     image_width, image_height, camera_matrix.data (9), distortion_coefficients.data
-//                           (plumb_bob, up to 5)                    camera (the raw, distorted image)
+//     "kitti-object"        P2, R0_rect, Tr_velo_to_cam             camera (no size, no distortion)
+//     + transform "kitti-odometry"      P2, Tr                                  camera + transform
+//     "ros-camera-info"     image_width, image_height, camera_matrix.data (9),
+//     distortion_coefficients.data
+//                           (plumb_bob, up to 5)                    camera (the raw, distorted
+//                           image)
 //     "rellis-camera-info"  values = fx fy cx cy                    camera (no size, no distortion)
-//     "rellis-transforms"   <pair>.q.{w,x,y,z}, <pair>.t.{x,y,z}    transform; direction: RigOptions
-//     "sim-transforms"      lidar-camera.q/t (lidar -> camera as written)  transform
+//     "rellis-transforms"   <pair>.q.{w,x,y,z}, <pair>.t.{x,y,z}    transform; direction:
+//     RigOptions "sim-transforms"      lidar-camera.q/t (lidar -> camera as written)  transform
 //   A camera_info table wins over P2 for the camera; a transforms table wins over the KITTI
 //   transform. The simulator's files (a "sim-transforms" table, or a camera_info naming
 //   "sylva_sim_camera") put pixel centres at integer + 0.5 (sim/camera.hpp): cx and cy are moved

@@ -21,8 +21,8 @@ struct RigidTransform {
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
 
-  static RigidTransform fromQuaternion(double w, double x, double y, double z, const Eigen::Vector3d& t,
-                                       const std::string& subject);
+  static RigidTransform fromQuaternion(double w, double x, double y, double z,
+                                       const Eigen::Vector3d& t, const std::string& subject);
   static RigidTransform fromRowMajor34(const std::vector<double>& m, const std::string& subject);
 
   Eigen::Vector3d apply(const Eigen::Vector3d& p) const { return R * p + t; }

@@ -13,7 +13,8 @@
 //   "os1_cloud_node-pylon_camera_node" q/t pair), "sim-transforms" (the simulator's
 //   "lidar-camera" q/t pair), "transforms" (another q/t pair), else "unknown".
 // - Errors: sylva::Error(path, ...) for a missing or unreadable file, a YAML syntax error, a
-//   non-numeric KITTI value, an empty file. Files over 1 MB are refused (a calibration is a few kB).
+//   non-numeric KITTI value, an empty file. Files over 1 MB are refused (a calibration is a few
+//   kB).
 #pragma once
 
 #include <filesystem>
