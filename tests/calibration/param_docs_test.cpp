@@ -19,8 +19,12 @@ TEST(CalibrationParamDocs, MethodsDocHoldsTheDeclaredTables) {
   const std::string doc = ss.str();
   const std::string projection = ProjectionParams::table().markdownTable("projection");
   const std::string coarse = CoarseCalibrationParams::table().markdownTable("coarse");
-  EXPECT_NE(doc.find(projection), std::string::npos) << "regenerate with build/bin/sylva_param_tables:\n" << projection;
-  EXPECT_NE(doc.find(coarse), std::string::npos) << "regenerate with build/bin/sylva_param_tables:\n" << coarse;
+  EXPECT_NE(doc.find(projection), std::string::npos)
+      << "regenerate with build/bin/sylva_param_tables:\n"
+      << projection;
+  EXPECT_NE(doc.find(coarse), std::string::npos)
+      << "regenerate with build/bin/sylva_param_tables:\n"
+      << coarse;
 }
 
 TEST(CalibrationParamDocs, ErrorsNameTheDottedPath) {
