@@ -1,0 +1,321 @@
+// Contract: include/sylva/vegetation/fusion_classifier.hpp.
+#include "sylva/vegetation/fusion_classifier.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "sylva/calibration/projection.hpp"
+#include "sylva/core/error.hpp"
+#include "sylva/features/color.hpp"
+#include "sylva/features/geometry.hpp"
+#include "sylva/features/geometry_region.hpp"
+#include "sylva/ml/svm.hpp"
+#include "sylva/segmentation/graph_segmentation.hpp"
+
+namespace sylva::vegetation {
+
+const ParamTable<FusionParams>& FusionParams::table() {
+  using P = FusionParams;
+  static const ParamTable<P> t =
+      ParamTable<P>()
+          .choice("features", &P::features,
+                  {{"all", FusionFeatureSet::All},
+                   {"2d", FusionFeatureSet::TwoD},
+                   {"3d", FusionFeatureSet::ThreeD}},
+                  "Table 4.2 features used: all six, the 2D three or the 3D three")
+          .real("segmentationSigma", &P::segmentationSigma, Bounds::atLeast(0),
+                "FH pre-smoothing of the depth image (pixels)")
+          .real("segmentationK", &P::segmentationK, Bounds::above(0),
+                "FH merge constant k (m x pixels)")
+          .real("minSizeFraction", &P::minSizeFraction, Bounds{0, 1, false, false},
+                "smallest region as a fraction of the IoI pixels")
+          .real("kappa", &P::kappa, Bounds{0, 1, false, false},
+                "HSV Value threshold (values / sourceMax)")
+          .real("neighbourRadiusM", &P::neighbourRadiusM, Bounds::above(0),
+                "support radius of the local point statistics (m)");
+  return t;
+}
+
+void FusionParams::validate(const std::string& prefix) const { table().validate(*this, prefix); }
+
+std::vector<std::string> fusionFeatureNames(FusionFeatureSet set) {
+  const std::vector<std::string> twoD = {"intensity_mean", "intensity_std", "d_q"};
+  const std::vector<std::string> threeD = {"s_scatter", "s_surface", "d_k"};
+  if (set == FusionFeatureSet::TwoD) return twoD;
+  if (set == FusionFeatureSet::ThreeD) return threeD;
+  std::vector<std::string> all = twoD;
+  all.insert(all.end(), threeD.begin(), threeD.end());
+  return all;
+}
+
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// Everything of one frame that does not depend on the learned models.
+struct FrameRegions {
+  calibration::CloudProjection projection;
+  cv::Mat ioi;
+  Segmentation seg;                                // labels -1 outside the IoI
+  std::vector<float> intensityMean, intensityStd;  // per region
+  features::RegionHistograms hsv;
+  std::vector<float> scatter, surface;  // per region (NaN when < 3 points)
+  std::vector<features::DistanceHistogram> ranges;
+  std::vector<std::int32_t> regionOfPoint;  // per scan point, -1 = not visible
+};
+
+void requireParts(const Frame& f) {
+  if (f.camera() == nullptr || f.scan() == nullptr || !f.calibration.rig)
+    throw Error(f.id, "fusion needs a camera, a scan and a rig (calibration::attachRig)");
+}
+
+FrameRegions regionsOf(const Frame& frame, const FusionParams& p, StageTimings& timings) {
+  requireParts(frame);
+  const MultispectralImage& image = frame.camera()->image;
+  const PointCloud& cloud = frame.scan()->cloud;
+  FrameRegions r;
+  auto t0 = std::chrono::steady_clock::now();
+  auto lap = [&](const char* name) {
+    const auto t1 = std::chrono::steady_clock::now();
+    timings.add(name, std::chrono::duration<double, std::milli>(t1 - t0).count());
+    t0 = t1;
+  };
+  r.projection = calibration::projectCloud(cloud, *frame.calibration.rig);
+  const cv::Mat dense = calibration::densifyDepth(r.projection.depthImage());
+  r.ioi = calibration::imageOfInterest(dense);
+  lap("projection");
+  segmentation::ImageParams sp;
+  sp.sigma = p.segmentationSigma;
+  sp.k = p.segmentationK;
+  sp.minSize = std::max(1, static_cast<int>(p.minSizeFraction * cv::countNonZero(r.ioi)));
+  r.seg = segmentation::segmentDepth(dense, r.ioi, sp);
+  lap("segmentation");
+  // 2D: intensity statistics and HSV histograms per region.
+  const int n = r.seg.count;
+  std::vector<double> sum(static_cast<std::size_t>(n), 0.0), sum2(sum), count(sum);
+  const cv::Mat& R = image.band(Band::Red);
+  const cv::Mat& G = image.band(Band::Green);
+  const cv::Mat& B = image.band(Band::Blue);
+  const double scale = 1.0 / (3.0 * image.sourceMax());
+  for (int y = 0; y < r.seg.labels.rows; ++y) {
+    const int* l = r.seg.labels.ptr<int>(y);
+    const float *pr = R.ptr<float>(y), *pg = G.ptr<float>(y), *pb = B.ptr<float>(y);
+    for (int x = 0; x < r.seg.labels.cols; ++x) {
+      if (l[x] < 0) continue;
+      const double v = (pr[x] + pg[x] + pb[x]) * scale;
+      const auto k = static_cast<std::size_t>(l[x]);
+      sum[k] += v;
+      sum2[k] += v * v;
+      count[k] += 1;
+    }
+  }
+  r.intensityMean.assign(static_cast<std::size_t>(n), kNaN);
+  r.intensityStd.assign(static_cast<std::size_t>(n), kNaN);
+  for (std::size_t k = 0; k < sum.size(); ++k) {
+    if (count[k] == 0) continue;
+    const double m = sum[k] / count[k];
+    r.intensityMean[k] = static_cast<float>(m);
+    r.intensityStd[k] = static_cast<float>(std::sqrt(std::max(0.0, sum2[k] / count[k] - m * m)));
+  }
+  features::HsvHistogramParams hp;
+  hp.kappa = p.kappa;
+  r.hsv = features::regionHsvHistograms(image, r.seg, hp);
+  lap("colour");
+  // 3D: the visible points with their region, local statistics within the region, range histograms.
+  r.regionOfPoint.assign(cloud.size(), -1);
+  PointCloud sub;
+  std::vector<std::int32_t> subRegion;
+  const int* labels = r.seg.labels.ptr<int>();
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!r.projection.visible(i)) continue;
+    const int region = labels[r.projection.pixel[i]];
+    if (region < 0) continue;
+    r.regionOfPoint[i] = region;
+    sub.push(cloud.x[i], cloud.y[i], cloud.z[i]);
+    subRegion.push_back(region);
+  }
+  r.scatter.assign(static_cast<std::size_t>(n), kNaN);
+  r.surface.assign(static_cast<std::size_t>(n), kNaN);
+  if (sub.size() >= 3) {
+    features::SameSegment nb;
+    nb.segmentOfPoint = subRegion;
+    nb.base = features::Radius{static_cast<float>(p.neighbourRadiusM), 3};
+    features::GeometryOptions go;
+    go.withVectors = false;
+    const features::EigenFeatureSet eig = features::computeEigenFeatures(sub, nb, go);
+    std::vector<double> ss(static_cast<std::size_t>(n), 0.0), su(ss), c(ss);
+    for (std::size_t j = 0; j < sub.size(); ++j) {
+      if (!std::isfinite(eig.scattering[j]) || !std::isfinite(eig.planarity[j])) continue;
+      const auto k = static_cast<std::size_t>(subRegion[j]);
+      ss[k] += eig.scattering[j];
+      su[k] += eig.planarity[j];
+      c[k] += 1;
+    }
+    for (std::size_t k = 0; k < ss.size(); ++k)
+      if (c[k] >= 3) {
+        r.scatter[k] = static_cast<float>(ss[k] / c[k]);
+        r.surface[k] = static_cast<float>(su[k] / c[k]);
+      }
+  }
+  r.ranges = features::regionDistanceHistograms(sub, subRegion, n);
+  lap("structure");
+  return r;
+}
+
+bool emptyHistogram(const features::DistanceHistogram& h) {
+  return std::all_of(h.begin(), h.end(), [](double v) { return v == 0; });
+}
+
+}  // namespace
+
+namespace detail {
+struct FusionModel {
+  FusionParams params;
+  std::vector<float> hv;
+  features::DistanceHistogram hs{};
+  std::unique_ptr<features::QuadraticFormDistance> dq;
+  std::unique_ptr<features::QuadraticHistogramDistance> dk;
+  std::unique_ptr<ml::SvmClassifier> svm;
+  ml::GridSearchResult grid;
+  std::size_t regions = 0;
+
+  // Feature rows (regions x chosen features) of one frame.
+  cv::Mat featureRows(const FrameRegions& r) const {
+    const auto names = fusionFeatureNames(params.features);
+    cv::Mat f(r.seg.count, static_cast<int>(names.size()), CV_32F);
+    for (int k = 0; k < r.seg.count; ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      const float dqv = static_cast<float>((*dq)(r.hsv.row(k)));
+      const float dkv = emptyHistogram(r.ranges[u]) ? kNaN : static_cast<float>((*dk)(r.ranges[u]));
+      const float all[6] = {r.intensityMean[u], r.intensityStd[u], dqv,
+                            r.scatter[u],       r.surface[u],      dkv};
+      const int first = params.features == FusionFeatureSet::ThreeD ? 3 : 0;
+      for (int j = 0; j < f.cols; ++j) f.at<float>(k, j) = all[first + j];
+    }
+    return f;
+  }
+};
+}  // namespace detail
+
+namespace {
+
+// Region labels from the vegetation truth: 1 when more than half of its pixels are vegetation.
+std::vector<int> regionLabels(const FrameRegions& r, const cv::Mat& truth) {
+  std::vector<int> veg(static_cast<std::size_t>(r.seg.count), 0), all(veg);
+  for (int y = 0; y < truth.rows; ++y) {
+    const int* l = r.seg.labels.ptr<int>(y);
+    const std::uint8_t* t = truth.ptr<std::uint8_t>(y);
+    for (int x = 0; x < truth.cols; ++x) {
+      if (l[x] < 0) continue;
+      ++all[static_cast<std::size_t>(l[x])];
+      veg[static_cast<std::size_t>(l[x])] += t[x] != 0 ? 1 : 0;
+    }
+  }
+  std::vector<int> out(veg.size());
+  for (std::size_t k = 0; k < veg.size(); ++k) out[k] = 2 * veg[k] > all[k] ? 1 : 0;
+  return out;
+}
+
+}  // namespace
+
+FusionClassifier FusionClassifier::train(const std::vector<Frame>& frames,
+                                         const FusionParams& params) {
+  params.validate();
+  if (frames.empty()) throw Error("fusion", "no training frames");
+  auto model = std::make_unique<detail::FusionModel>();
+  model->params = params;
+  std::vector<FrameRegions> regions;
+  std::vector<std::vector<int>> labels;
+  std::vector<std::vector<float>> vegHsv;
+  std::vector<features::DistanceHistogram> vegRanges;
+  for (const Frame& f : frames) {
+    StageTimings ignored;
+    regions.push_back(regionsOf(f, params, ignored));
+    const CameraImage* cam = f.camera();
+    if (!cam->truth || cam->truth->vegetation.empty())
+      throw Error(f.id, "training frame has no vegetation truth");
+    labels.push_back(regionLabels(regions.back(), cam->truth->vegetation));
+    for (int k = 0; k < regions.back().seg.count; ++k) {
+      if (labels.back()[static_cast<std::size_t>(k)] != 1) continue;
+      vegHsv.push_back(regions.back().hsv.histogram(k));
+      if (!emptyHistogram(regions.back().ranges[static_cast<std::size_t>(k)]))
+        vegRanges.push_back(regions.back().ranges[static_cast<std::size_t>(k)]);
+    }
+  }
+  if (vegHsv.empty() || vegRanges.empty())
+    throw Error("fusion", "the training frames hold no vegetation region");
+  model->hv = features::histogramModel(vegHsv);
+  model->hs = features::scatterModel(vegRanges);
+  model->dq = std::make_unique<features::QuadraticFormDistance>(
+      features::QuadraticFormDistance::fromModel(model->hv));
+  model->dk = std::make_unique<features::QuadraticHistogramDistance>(model->hs);
+  ml::TrainingSet data;
+  data.classNames = {"other", "vegetation"};
+  data.featureNames = fusionFeatureNames(params.features);
+  std::vector<cv::Mat> rows;
+  for (std::size_t i = 0; i < regions.size(); ++i) {
+    rows.push_back(model->featureRows(regions[i]));
+    data.labels.insert(data.labels.end(), labels[i].begin(), labels[i].end());
+  }
+  cv::vconcat(rows, data.features);
+  model->regions = data.size();
+  ml::SvmParams base;
+  model->grid = ml::gridSearchSvm(data, base, params.grid);
+  base.C = model->grid.bestC;
+  base.gamma = model->grid.bestGamma;
+  model->svm = std::make_unique<ml::SvmClassifier>(base);
+  model->svm->train(data);
+  return FusionClassifier(std::move(model));
+}
+
+FusionResult FusionClassifier::classify(const Frame& frame) const {
+  const auto start = std::chrono::steady_clock::now();
+  FusionResult out;
+  const FrameRegions r = regionsOf(frame, model_->params, out.timings);
+  const auto t0 = std::chrono::steady_clock::now();
+  const cv::Mat f = model_->featureRows(r);
+  std::vector<int> cls;
+  cv::Mat scores;
+  if (f.rows > 0) {
+    cls = model_->svm->predict(f);
+    scores = model_->svm->predictScores(f);
+  }
+  const cv::Size size = r.seg.labels.size();
+  out.regions = r.seg.count;
+  out.regionLabels = r.seg.labels;
+  out.mask = cv::Mat(size, CV_8UC1, cv::Scalar(0));
+  out.known = r.ioi.clone();
+  out.score = cv::Mat(size, CV_32FC1, cv::Scalar(kNaN));
+  for (int y = 0; y < size.height; ++y) {
+    const int* l = r.seg.labels.ptr<int>(y);
+    std::uint8_t* m = out.mask.ptr<std::uint8_t>(y);
+    float* s = out.score.ptr<float>(y);
+    for (int x = 0; x < size.width; ++x) {
+      if (l[x] < 0) continue;
+      m[x] = cls[static_cast<std::size_t>(l[x])] == 1 ? 255 : 0;
+      s[x] = scores.at<float>(l[x], scores.cols - 1);
+    }
+  }
+  out.known.setTo(0, r.seg.labels < 0);
+  out.pointLabels.assign(r.regionOfPoint.size(), 0);
+  for (std::size_t i = 0; i < r.regionOfPoint.size(); ++i)
+    if (r.regionOfPoint[i] >= 0)
+      out.pointLabels[i] = cls[static_cast<std::size_t>(r.regionOfPoint[i])] == 1 ? 2 : 1;
+  const auto t1 = std::chrono::steady_clock::now();
+  out.timings.add("classify", std::chrono::duration<double, std::milli>(t1 - t0).count());
+  out.timings.setTotalMs(std::chrono::duration<double, std::milli>(t1 - start).count());
+  return out;
+}
+
+const FusionParams& FusionClassifier::params() const noexcept { return model_->params; }
+const ml::GridSearchResult& FusionClassifier::gridSearch() const noexcept { return model_->grid; }
+std::size_t FusionClassifier::trainingRegions() const noexcept { return model_->regions; }
+FusionClassifier::FusionClassifier(std::unique_ptr<detail::FusionModel> model)
+    : model_(std::move(model)) {}
+FusionClassifier::FusionClassifier(FusionClassifier&&) noexcept = default;
+FusionClassifier& FusionClassifier::operator=(FusionClassifier&&) noexcept = default;
+FusionClassifier::~FusionClassifier() = default;
+
+}  // namespace sylva::vegetation
