@@ -11,6 +11,7 @@
 #include "sylva/calibration/projection.hpp"
 #include "sylva/terrain/lalonde_classifier.hpp"
 #include "sylva/terrain/structure_classifier.hpp"
+#include "sylva/vegetation/fusion_classifier.hpp"
 
 int main() {
   using namespace sylva::terrain;
@@ -21,5 +22,7 @@ int main() {
               sylva::calibration::ProjectionParams::table().markdownTable("projection").c_str());
   std::printf("\nCoarse calibration (`calibration::CoarseCalibrationParams`):\n\n%s",
               sylva::calibration::CoarseCalibrationParams::table().markdownTable("coarse").c_str());
+  std::printf("\nFusion classifier (`vegetation::FusionParams`):\n\n%s",
+              sylva::vegetation::FusionParams::table().markdownTable("fusion").c_str());
   return 0;
 }

@@ -10,9 +10,12 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 
 #include "../io/io_test_util.hpp"
 #include "sylva/calibration/rig.hpp"
+#include "sylva/core/error.hpp"
 #include "sylva/io/frame_dataset.hpp"
 #include "sylva/vegetation/fusion_classifier.hpp"
 #include "test_data.hpp"
@@ -110,6 +113,31 @@ TEST(FusionClassifier, SimulatorFusionAgainstItsAblations) {
   EXPECT_GE(balanced[0], ceiling - 0.03);
   EXPECT_GE(balanced[0], balanced[1]);
   EXPECT_GE(balanced[0], balanced[2] + 0.1);
+}
+
+TEST(FusionClassifier, ParametersAreDocumentedAndValidated) {
+  std::ifstream in(std::string(SYLVA_SOURCE_DIR) + "/docs/methods.md");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string table = FusionParams::table().markdownTable("fusion");
+  EXPECT_NE(ss.str().find(table), std::string::npos) << "regenerate with build/bin/sylva_param_tables:\n" << table;
+  FusionParams p;
+  p.minSizeFraction = 2;
+  try {
+    p.validate();
+    FAIL() << "minSizeFraction 2 accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.subject(), "fusion.minSizeFraction");
+  }
+  // A frame without a rig names the frame.
+  Frame f;
+  f.id = "scene/7";
+  try {
+    FusionClassifier::train({f});
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.subject(), "scene/7");
+  }
 }
 
 }  // namespace
