@@ -113,8 +113,11 @@ CoarseProjection coarseProject(const PointCloud& cloud, const CoarseCalibrationP
         const double a = cloud.y[i] / forward, b = (ux * cloud.x[i] + uz * cloud.z[i]) / forward;
         const double gx = (tl - a) / (tl + tr) * (out.gridSize.width - 1.0),
                      gy = (tu - b) / (tu + td) * (out.gridSize.height - 1.0);
+        // Range test before rounding: a point almost beside the scanner has a huge tangent.
+        if (!(gx > -0.5 && gx < out.gridSize.width - 0.5 && gy > -0.5 &&
+              gy < out.gridSize.height - 0.5))
+          continue;
         g = {static_cast<int>(std::lround(gx)), static_cast<int>(std::lround(gy))};
-        if (g.x < 0 || g.y < 0 || g.x >= out.gridSize.width || g.y >= out.gridSize.height) continue;
       }
       out.cell[i] = g;
       const float range =
