@@ -58,5 +58,8 @@ void registerBenchStructureCommand(CLI::App& app, Context& ctx);
 CLI::App* trainGroup(CLI::App& app);
 void registerTrainSpreadingCommand(CLI::App& app, Context& ctx);
 void registerRelightCommand(CLI::App& app, Context& ctx);
+void registerDepthCommand(CLI::App& app, Context& ctx);      // `sylva depth correct`
+void registerEvalDepthCommand(CLI::App& app, Context& ctx);  // after registerEvalCommand
+void registerBenchDepthCommand(CLI::App& app, Context& ctx);
 
 }  // namespace sylva::cli

@@ -51,6 +51,9 @@ int main(int argc, char** argv) {
   sylva::cli::registerTrainSpreadingCommand(app, ctx);
   sylva::cli::registerRelightCommand(app, ctx);
   sylva::cli::registerDatasetCommand(app, ctx);
+  sylva::cli::registerDepthCommand(app, ctx);
+  sylva::cli::registerEvalDepthCommand(app, ctx);
+  sylva::cli::registerBenchDepthCommand(app, ctx);
   app.require_subcommand(1);
   // Set after registration: subcommands copy their parent's footer when they are created.
   app.footer(

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numeric>
 
@@ -81,9 +82,17 @@ int continuityDenoise(std::vector<float>& d, double minGap, std::vector<std::uin
   const std::size_t m = d.size();
   changed.assign(m, 0);
   if (m < 3) return 0;
+  // Measured disparities are positive floats, whose IEEE bits order like the values: one 64-bit
+  // key (bits, index) sorts by value then index without an indirect comparator.
+  std::vector<std::uint64_t> keys(m);
+  for (std::size_t i = 0; i < m; ++i) {
+    std::uint32_t bits = 0;
+    std::memcpy(&bits, &d[i], sizeof bits);
+    keys[i] = (static_cast<std::uint64_t>(bits) << 32) | static_cast<std::uint32_t>(i);
+  }
+  std::sort(keys.begin(), keys.end());
   std::vector<int> order(m);
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return d[a] < d[b] || (d[a] == d[b] && a < b); });
+  for (std::size_t i = 0; i < m; ++i) order[i] = static_cast<int>(keys[i] & 0xffffffffu);
   const std::size_t mid = m / 2;
   const double centre = d[static_cast<std::size_t>(order[mid])];
   int count = 0;
@@ -213,6 +222,9 @@ PlaneFitResult PlaneFitCorrector::correct(const Segmentation& facets, const cv::
         const int begin = groups.offset[static_cast<std::size_t>(f)];
         const int end = groups.offset[static_cast<std::size_t>(f) + 1];
         fr.pixels = end - begin;
+        w.u.reserve(static_cast<std::size_t>(fr.pixels));
+        w.v.reserve(static_cast<std::size_t>(fr.pixels));
+        w.d.reserve(static_cast<std::size_t>(fr.pixels));
         for (int k = begin; k < end; ++k) {
           const int i = groups.pixel[static_cast<std::size_t>(k)];
           if (!measured(dp[i])) continue;
@@ -366,7 +378,8 @@ PlaneFitResult PlaneFitCorrector::correct(const Segmentation& facets, const cv::
     const float nan = std::numeric_limits<float>::quiet_NaN();
     // Pixels in no facet keep their measurement.
     const auto* lab = labels.ptr<int>();
-    for (std::size_t i = 0; i < disp.total(); ++i)
+    const std::size_t total = disp.total();
+    for (std::size_t i = 0; i < total; ++i)
       if (lab[i] < 0) {
         out[i] = measured(dp[i]) ? dp[i] : nan;
         status[i] = measured(dp[i]) ? kPixelKept : kPixelUnknown;
@@ -411,7 +424,8 @@ PlaneFitResult PlaneFitCorrector::correct(const Segmentation& facets, const cv::
     r.rejected += fr.kind == FacetKind::Rejected;
   }
   const auto* status = r.pixelStatus.ptr<std::uint8_t>();
-  for (std::size_t i = 0; i < r.pixelStatus.total(); ++i) {
+  const std::size_t total = r.pixelStatus.total();
+  for (std::size_t i = 0; i < total; ++i) {
     r.filledPixels += status[i] == kPixelFilled;
     r.replacedPixels += status[i] == kPixelReplaced;
     r.unknownPixels += status[i] == kPixelUnknown;

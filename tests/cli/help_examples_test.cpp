@@ -55,6 +55,8 @@ TEST_F(HelpExamples, EveryHelpExampleRunsAsWritten) {
   SYLVA_REQUIRE_DATA("cwfid");
   SYLVA_REQUIRE_DATA("oakland");
   SYLVA_REQUIRE_DATA("rellis3d-example");
+  SYLVA_REQUIRE_DATA("middlebury-cones");
+  SYLVA_REQUIRE_DATA("middlebury-stereo");
   // dir()/shared/data -> the datasets; examples run in dir()/work.
   fs::create_directories(dir() / "shared");
   fs::create_directory_symlink(fs::absolute(dataDir()), dir() / "shared" / "data");
@@ -65,7 +67,7 @@ TEST_F(HelpExamples, EveryHelpExampleRunsAsWritten) {
       "", "synth", "synth scene", "dataset info", "relight", "index", "detect", "detect vegetation", "eval vegetation", "segment", "features",
       "features color", "features texture", "train spreading", "train structure", "train", "classify cloud",
       "classify", "eval cloud", "eval", "bench", "bench segment", "bench texture", "bench features",
-      "bench spreading", "bench structure"};
+      "bench spreading", "bench structure", "depth", "depth correct", "eval depth", "bench depth"};
   std::set<std::string> done;
   std::size_t ran = 0;
   for (const std::string& command : commands) {

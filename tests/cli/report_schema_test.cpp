@@ -119,6 +119,21 @@ TEST_F(ReportSchema, EveryCommandWritesTheSchema) {
   ok(run({"eval", "cloud", "--dataset", oak, "--pred", path("classes"), "-q"}));
   c.check(path("classes/eval.json"), "eval cloud");
 
+  // A small textured image with a slanted-plane disparity, a third of it missing.
+  {
+    cv::Mat img(24, 32, CV_8UC3), disp(24, 32, CV_32FC1);
+    cv::randu(img, 0, 255);
+    for (int y = 0; y < 24; ++y)
+      for (int x = 0; x < 32; ++x) disp.at<float>(y, x) = (x + y) % 3 == 0 ? 0.0f : 10.0f + 0.1f * x;
+    ASSERT_TRUE(cv::imwrite(path("dimg.png"), img));
+    ASSERT_TRUE(cv::imwrite(path("disp.tiff"), disp));
+  }
+  ok(run({"depth", "correct", "--image", path("dimg.png"), "--disparity", path("disp.tiff"), "--out", path("depth"), "-q"}));
+  c.check(path("depth/report.json"), "depth correct");
+  ok(run({"eval", "depth", "--pred", path("depth/disparity.tiff"), "--truth", path("disp.tiff"), "--image", path("dimg.png"),
+          "-q"}));
+  c.check(path("depth/eval.json"), "eval depth");
+
   // Every command of the schema was run.
   for (const std::string& command : c.commands())
     EXPECT_NE(std::find(c.seen().begin(), c.seen().end(), command), c.seen().end()) << command << " not checked";

@@ -1,0 +1,184 @@
+// sylva depth correct — fitting-plane depth correction (§2.5.1) of a stereo pair's disparity or of a
+// given disparity image.
+//
+//   sylva depth correct --left L --right R [--matcher bm|sgbm] [--num-disparities 64]
+//                       [--block-size 0] [--params P.json] [--set key=value ...] [--threads 0] --out OUT
+//   sylva depth correct --image IMG --disparity D [--scale S] [--invalid V] [...] --out OUT
+//
+// Writes OUT/disparity.tiff (float32 corrected disparity, px, NaN = unknown), OUT/raw_disparity.tiff
+// (the input disparity as read or matched, NaN = unknown), OUT/depth_colour.png (corrected
+// disparity, viridis, with a colour bar), OUT/regions.png (facets: textured / uniform / rejected)
+// and OUT/report.json (inputs, parameters, counts, timings). Bad input (views of different sizes,
+// a disparity image of the wrong type or size, nothing valid) prints one error line naming the
+// file and writes nothing.
+#include <opencv2/core/utility.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_util.hpp"
+#include "command.hpp"
+#include "depth_support.hpp"
+#include "interrupt.hpp"
+#include "output_folder.hpp"
+#include "product_writer.hpp"
+#include "run_report.hpp"
+#include "sylva/core/error.hpp"
+#include "sylva/io/atomic_write.hpp"
+#include "sylva/io/band_layout.hpp"
+#include "sylva/io/disparity_io.hpp"
+
+namespace sylva::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct DepthCorrectOptions {
+  StereoPairFiles pair;
+  MatcherOptions matcher;
+  std::string image, disparity;
+  double scale = 0.0;
+  std::string invalid;
+  std::string params;
+  std::vector<std::string> sets;
+  int threads = 0;
+  std::string out;
+  RerunOptions rerun;
+};
+
+double finiteMax(const cv::Mat& d) {
+  double hi = 0;
+  for (int y = 0; y < d.rows; ++y) {
+    const float* p = d.ptr<float>(y);
+    for (int x = 0; x < d.cols; ++x)
+      if (std::isfinite(p[x])) hi = std::max(hi, double(p[x]));
+  }
+  return hi;
+}
+
+void runDepthCorrect(const DepthCorrectOptions& o, Context& ctx) {
+  const bool stereo = !o.pair.left.empty() || !o.pair.right.empty();
+  const bool given = !o.image.empty() || !o.disparity.empty();
+  if (stereo == given) throw Error("--left", "give either --left and --right (a stereo pair) or --image and --disparity");
+  if (stereo && (o.pair.left.empty() || o.pair.right.empty()))
+    throw Error(o.pair.left.empty() ? "--left" : "--right", "a stereo pair needs both --left and --right");
+  if (given && (o.image.empty() || o.disparity.empty()))
+    throw Error(o.image.empty() ? "--image" : "--disparity", "a given disparity needs both --image and --disparity");
+  if (stereo && (o.scale != 0.0 || !o.invalid.empty())) throw Error("--scale", "--scale and --invalid describe a --disparity file");
+  const std::optional<double> invalid =
+      o.invalid.empty() ? std::nullopt : std::optional<double>(parseNumber(o.invalid, "--invalid"));
+  if (o.scale < 0 || !std::isfinite(o.scale)) throw Error("--scale", "must be >= 0 (0 = the format's default)");
+  const int threads = threadCount(o.threads);
+  const depth::PlaneFitParams params = correctorParams(o.params, o.sets);
+  const depth::MatcherKind kind = matcherKind(o.matcher.matcher);
+  const depth::StereoMatchParams mp = matchParams(o.matcher, kind, false);
+  const fs::path out(o.out);
+  prepareOutputFolder(out, o.rerun, "depth correct");
+  cv::setNumThreads(threads);
+
+  const auto t0 = std::chrono::steady_clock::now();
+  cv::Mat image, raw;
+  StageTimings timings;
+  std::string imageFile, disparityFile;
+  if (stereo) {
+    const StereoViews views = readStereoViews(o.pair);
+    image = views.left;
+    imageFile = o.pair.left;
+    disparityFile = o.pair.left;
+    const depth::StereoMatch m = matchFiles(views, o.pair, mp);
+    raw = m.disparity;
+    timings.append(m.timings);
+  } else {
+    image = io::readImageFile(o.image);
+    imageFile = o.image;
+    disparityFile = o.disparity;
+    raw = io::readDisparity(o.disparity, o.scale, invalid);
+    if (raw.size() != image.size())
+      throw Error(o.disparity, "size " + std::to_string(raw.cols) + "x" + std::to_string(raw.rows) +
+                                   " differs from the image's " + std::to_string(image.cols) + "x" +
+                                   std::to_string(image.rows) + " (" + o.image + ")");
+  }
+  const depth::PlaneFitCorrector corrector(params);
+  const depth::PlaneFitResult r = correctFiles(corrector, image, raw, imageFile, disparityFile);
+  timings.append(r.timings);
+  throwIfInterrupted();
+
+  const double hi = std::max(finiteMax(r.disparity), finiteMax(raw));
+  const fs::path disparityPath = out / "disparity.tiff", rawPath = out / "raw_disparity.tiff";
+  const fs::path colourPath = out / "depth_colour.png", regionsPath = out / "regions.png";
+  writeAllOrNothing({imageProduct(disparityPath, r.disparity), imageProduct(rawPath, raw),
+                     imageProduct(colourPath, disparityPicture(r.disparity, hi)),
+                     imageProduct(regionsPath, facetKindPicture(image, r))});
+  RunReport report("depth correct", out);
+  report.parameters() = {{"depth", params.toJson()}};
+  if (stereo)
+    report.parameters()["stereo"] = {{"matcher", depth::matcherName(kind)},
+                                     {"numDisparities", mp.numDisparities},
+                                     {"blockSize", mp.effectiveBlockSize()}};
+  report.parameters()["threads"] = threads;
+  report.setPlanned(1);
+  nlohmann::json inputs = stereo ? nlohmann::json{{"left", o.pair.left}, {"right", o.pair.right}}
+                                 : nlohmann::json{{"image", o.image}, {"disparity", o.disparity}};
+  const std::string id = inputId(stereo ? o.pair.left : o.image);
+  report.addItem(id,
+                 {{"inputs", inputs},
+                  {"width", image.cols},
+                  {"height", image.rows},
+                  {"correction", r.summary()},
+                  {"timings", timings.toJson()}},
+                 {{"disparity", disparityPath}, {"raw_disparity", rawPath}, {"depth_colour", colourPath}, {"regions", regionsPath}});
+  for (const StageTiming& s : timings.stages()) report.addStage(s.name, s.ms);
+  report.addStage("total", millisecondsSince(t0));
+  report.write();
+  finishBatch(ctx, report);
+  if (!ctx.quiet)
+    std::fprintf(stderr, "%s: %d facets (%d textured, %d uniform, %d rejected), %d pixels filled, %d replaced, %.1f ms\n",
+                 id.c_str(), r.facets.count, r.textured, r.uniform, r.rejected, r.filledPixels, r.replacedPixels,
+                 r.timings.totalMs());
+}
+
+}  // namespace
+
+void registerDepthCommand(CLI::App& app, Context& ctx) {
+  CLI::App* group = app.add_subcommand("depth", "Stereo depth: fitting-plane correction (§2.5.1)");
+  group->require_subcommand(1);
+  group->footer(
+      "Examples:\n"
+      "  sylva depth correct --left ../shared/data/middlebury-cones/left_rgb.tif "
+      "--right ../shared/data/middlebury-cones/right_rgb.tif --matcher sgbm --out depth-cones");
+  auto o = std::make_shared<DepthCorrectOptions>();
+  CLI::App* cmd = group->add_subcommand(
+      "correct", "Fill and repair a disparity map from superpixel planes: disparity.tiff, pictures, report.json");
+  cmd->add_option("--left", o->pair.left, "Left (reference) view of a rectified stereo pair");
+  cmd->add_option("--right", o->pair.right, "Right view");
+  addMatcherOptions(*cmd, o->matcher, true);
+  cmd->add_option("--image", o->image, "Colour image the --disparity belongs to");
+  cmd->add_option("--disparity", o->disparity,
+                  "Disparity image to correct (float TIFF, PFM, 16-bit PNG / 256, 8-bit PNG with --scale)");
+  cmd->add_option("--scale", o->scale, "Stored value per pixel of disparity in --disparity (0 = the format's default)");
+  cmd->add_option("--invalid", o->invalid, "Stored value of --disparity that means unknown (besides <= 0 and NaN)");
+  cmd->add_option("--params", o->params, "Corrector parameter file (JSON object of depth parameters)");
+  cmd->add_option("--set", o->sets, "Override a parameter, e.g. --set depth.segmentationK=300 (repeatable)");
+  cmd->add_option("--threads", o->threads, "Threads (0 = all cores)")->capture_default_str();
+  cmd->add_option("-o,--out", o->out, "Output folder (new or empty; see --overwrite)")->required();
+  addRerunOptions(*cmd, o->rerun, false);
+  cmd->footer(
+      "Parameters (--set depth.KEY=VALUE):\n" + depth::PlaneFitParams::table().helpText("depth") +
+      "\nExamples:\n"
+      "  sylva depth correct --left ../shared/data/middlebury-cones/left_rgb.tif "
+      "--right ../shared/data/middlebury-cones/right_rgb.tif --matcher sgbm --out depth-cones\n"
+      "  sylva depth correct --image ../shared/data/middlebury-cones/left_rgb.tif "
+      "--disparity ../shared/data/middlebury-cones/disp_left.tif --out depth-truth");
+  cmd->callback([o, &ctx]() { runDepthCorrect(*o, ctx); });
+}
+
+}  // namespace sylva::cli
