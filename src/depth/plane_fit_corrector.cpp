@@ -289,6 +289,15 @@ PlaneFitResult PlaneFitCorrector::correct(const Segmentation& facets, const cv::
           d.clear();
           int best = -1, bestBoundary = -1;
           std::vector<int> planeNeighbours;
+          // The neighbours' inliers, every stride-th one so at most uniformMaxPoints enter the fit
+          // (a least-squares plane of thousands of points barely moves when thinned evenly).
+          std::size_t pooled = 0;
+          for (const FacetNeighbour& nb : adjacency[static_cast<std::size_t>(f)])
+            if (r.facet[static_cast<std::size_t>(nb.facet)].kind == FacetKind::Textured)
+              pooled += static_cast<std::size_t>(r.facet[static_cast<std::size_t>(nb.facet)].fitPoints);
+          const std::size_t stride =
+              p.uniformMaxPoints > 0 ? std::max<std::size_t>(1, (pooled + p.uniformMaxPoints - 1) / p.uniformMaxPoints) : 1;
+          std::size_t taken = 0;
           for (const FacetNeighbour& nb : adjacency[static_cast<std::size_t>(f)]) {
             const FacetResult& nr = r.facet[static_cast<std::size_t>(nb.facet)];
             if (!nr.plane.valid) continue;
@@ -300,7 +309,7 @@ PlaneFitResult PlaneFitCorrector::correct(const Segmentation& facets, const cv::
             if (nr.kind != FacetKind::Textured) continue;
             const FacetWork& nw = work[static_cast<std::size_t>(nb.facet)];
             for (std::size_t i = 0; i < nw.d.size(); ++i) {
-              if (nw.dropped[i]) continue;
+              if (nw.dropped[i] || taken++ % stride != 0) continue;
               u.push_back(nw.u[i]);
               v.push_back(nw.v[i]);
               d.push_back(nw.d[i]);

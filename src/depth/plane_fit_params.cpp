@@ -34,6 +34,8 @@ const ParamTable<PlaneFitParams>& PlaneFitParams::table() {
                 "px; when a neighbour's plane differs more from the pooled fit at the facet centre, take one neighbour's plane")
           .integer("uniformPasses", &P::uniformPasses, Bounds::between(1, 16),
                    "rounds for uniform facets whose neighbours got planes only in an earlier round")
+          .integer("uniformMaxPoints", &P::uniformMaxPoints, Bounds::atLeast(0),
+                   "neighbour points in one uniform facet's fit, every n-th kept (0 = all)")
           .flag("replaceInliers", &P::replaceInliers,
                 "every pixel of a fitted facet takes the plane's disparity (default: only missing and defects)");
   return t;

@@ -78,6 +78,7 @@ struct PlaneFitParams {
   double maxSlope = 2.0;             // px of disparity per pixel; steeper planes are rejected
   double uniformMixTolerance = 1.0;  // px; neighbour planes further apart pick one plane
   int uniformPasses = 3;             // rounds for uniform facets whose neighbours are uniform
+  int uniformMaxPoints = 2048;       // neighbour points per uniform fit, thinned evenly (0 = all)
   bool replaceInliers = false;       // true: every pixel of a fitted facet takes the plane value
 
   static const ParamTable<PlaneFitParams>& table();
