@@ -7,8 +7,8 @@
 //
 // Writes OUT/disparity.tiff (float32 corrected disparity, px, NaN = unknown), OUT/raw_disparity.tiff
 // (the input disparity as read or matched, NaN = unknown), OUT/depth_colour.png (corrected
-// disparity, viridis, with a colour bar), OUT/regions.png (facets: textured / uniform / rejected)
-// and OUT/report.json (inputs, parameters, counts, timings). Bad input (views of different sizes,
+// disparity, viridis, with a colour bar), OUT/regions.png (facets: textured / uniform / rejected),
+// OUT/before_after.png (input | corrected on one colour scale) and OUT/report.json (inputs, parameters, counts, timings). Bad input (views of different sizes,
 // a disparity image of the wrong type or size, nothing valid) prints one error line naming the
 // file and writes nothing.
 #include <opencv2/core/utility.hpp>
@@ -115,9 +115,11 @@ void runDepthCorrect(const DepthCorrectOptions& o, Context& ctx) {
   const double hi = std::max(finiteMax(r.disparity), finiteMax(raw));
   const fs::path disparityPath = out / "disparity.tiff", rawPath = out / "raw_disparity.tiff";
   const fs::path colourPath = out / "depth_colour.png", regionsPath = out / "regions.png";
+  const fs::path beforeAfterPath = out / "before_after.png";
   writeAllOrNothing({imageProduct(disparityPath, r.disparity), imageProduct(rawPath, raw),
                      imageProduct(colourPath, disparityPicture(r.disparity, hi)),
-                     imageProduct(regionsPath, facetKindPicture(image, r))});
+                     imageProduct(regionsPath, facetKindPicture(image, r)),
+                     imageProduct(beforeAfterPath, beforeAfterPicture(raw, r.disparity, hi))});
   RunReport report("depth correct", out);
   report.parameters() = {{"depth", params.toJson()}};
   if (stereo)
@@ -135,7 +137,11 @@ void runDepthCorrect(const DepthCorrectOptions& o, Context& ctx) {
                   {"height", image.rows},
                   {"correction", r.summary()},
                   {"timings", timings.toJson()}},
-                 {{"disparity", disparityPath}, {"raw_disparity", rawPath}, {"depth_colour", colourPath}, {"regions", regionsPath}});
+                 {{"disparity", disparityPath},
+                  {"raw_disparity", rawPath},
+                  {"depth_colour", colourPath},
+                  {"regions", regionsPath},
+                  {"before_after", beforeAfterPath}});
   for (const StageTiming& s : timings.stages()) report.addStage(s.name, s.ms);
   report.addStage("total", millisecondsSince(t0));
   report.write();

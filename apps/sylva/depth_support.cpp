@@ -161,6 +161,15 @@ cv::Mat disparityPicture(const cv::Mat& disparity, double maxDisparity) {
   return withColourBar(colourMap(disparity, 0.0, hi), 0.0, hi, "disparity px");
 }
 
+cv::Mat beforeAfterPicture(const cv::Mat& before, const cv::Mat& after, double maxDisparity) {
+  const double hi = maxDisparity > 0 ? maxDisparity : 1.0;
+  const int gap = 4;
+  cv::Mat pair(before.rows, before.cols * 2 + gap, CV_8UC3, cv::Scalar::all(255));
+  colourMap(before, 0.0, hi).copyTo(pair(cv::Rect(0, 0, before.cols, before.rows)));
+  colourMap(after, 0.0, hi).copyTo(pair(cv::Rect(before.cols + gap, 0, after.cols, after.rows)));
+  return withColourBar(pair, 0.0, hi, "disparity px: input | corrected (black = unknown)");
+}
+
 cv::Mat facetKindPicture(const cv::Mat& image, const depth::PlaneFitResult& r) {
   cv::Mat grey, base;
   cv::cvtColor(depth::toGuideColour(image), grey, cv::COLOR_BGR2GRAY);

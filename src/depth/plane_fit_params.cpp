@@ -12,7 +12,7 @@ const ParamTable<PlaneFitParams>& PlaneFitParams::table() {
           .real("segmentationSigma", &P::segmentationSigma, Bounds::atLeast(0),
                 "FH Gaussian pre-smoothing of the colour image, pixels (§2.5.1.3 step 1)")
           .real("segmentationK", &P::segmentationK, Bounds::above(0),
-                "FH k (tau = k / |C|), full-resolution pixels; larger gives larger facets")
+                "FH k (tau = k / facet size), full-resolution pixels; larger gives larger facets")
           .integer("segmentationMinSize", &P::segmentationMinSize, Bounds::atLeast(0),
                    "FH minimum facet size, full-resolution pixels")
           .integer("pyramidLevels", &P::pyramidLevels, Bounds::between(0, 4),

@@ -24,7 +24,7 @@ TEST_F(DepthCli, CorrectsTheConesPairAndEvaluatesWithBaselines) {
   const CliResult r = run({"depth", "correct", "--left", data(kCones + "left_rgb.tif"), "--right",
                            data(kCones + "right_rgb.tif"), "--threads", "2", "--out", path("out"), "-q"});
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* f : {"disparity.tiff", "raw_disparity.tiff", "depth_colour.png", "regions.png", "report.json"})
+  for (const char* f : {"disparity.tiff", "raw_disparity.tiff", "depth_colour.png", "regions.png", "before_after.png", "report.json"})
     EXPECT_TRUE(fs::exists(dir() / "out" / f)) << f;
   const cv::Mat d = cv::imread(path("out/disparity.tiff"), cv::IMREAD_UNCHANGED);
   ASSERT_EQ(d.type(), CV_32FC1);
