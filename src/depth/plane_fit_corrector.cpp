@@ -28,8 +28,10 @@ FacetPixels groupFacetPixels(const cv::Mat& labels, int count) {
   g.offset.assign(static_cast<std::size_t>(count) + 1, 0);
   const int n = labels.rows * labels.cols;
   const auto* lab = labels.ptr<int>();
-  for (int i = 0; i < n; ++i)
+  for (int i = 0; i < n; ++i) {
+    if (lab[i] >= count) throw Error("facets", "label " + std::to_string(lab[i]) + " >= the facet count " + std::to_string(count));
     if (lab[i] >= 0) ++g.offset[static_cast<std::size_t>(lab[i]) + 1];
+  }
   std::partial_sum(g.offset.begin(), g.offset.end(), g.offset.begin());
   g.pixel.resize(static_cast<std::size_t>(g.offset.back()));
   std::vector<int> next(g.offset.begin(), g.offset.end() - 1);
@@ -193,7 +195,8 @@ PlaneFitResult PlaneFitCorrector::correct(const cv::Mat& image, const cv::Mat& d
 
 PlaneFitResult PlaneFitCorrector::correct(const Segmentation& facets, const cv::Mat& disparity) const {
   const PlaneFitParams& p = params_;
-  if (facets.labels.type() != CV_32SC1) throw Error("image", "facet labels must be CV_32SC1");
+  if (facets.labels.type() != CV_32SC1) throw Error("facets", "facet labels must be CV_32SC1");
+  if (facets.count < 0) throw Error("facets", "negative facet count");
   checkInputs(facets.labels.size(), disparity);
   const cv::Mat disp = disparity.isContinuous() ? disparity : disparity.clone();
   const cv::Mat labels = facets.labels.isContinuous() ? facets.labels : facets.labels.clone();

@@ -229,6 +229,9 @@ TEST(PlaneFitCorrector, BadInputThrowsNamingTheDisparity) {
   EXPECT_EQ(subjectOf(image, cv::Mat(size, CV_32FC1, cv::Scalar(0))), "disparity");
   EXPECT_EQ(subjectOf(image, cv::Mat(size, CV_32FC1, cv::Scalar(kNaN))), "disparity");
   EXPECT_EQ(subjectOf(cv::Mat(size, CV_8UC2), cv::Mat(size, CV_32FC1, cv::Scalar(5))), "image");
+  Segmentation bad = strips(size, {40});
+  bad.count = 0;  // labels 0 with no facet declared
+  EXPECT_THROW(c.correct(bad, cv::Mat(size, CV_32FC1, cv::Scalar(5))), Error);
 }
 
 TEST(PlaneFitParams, TableValidatesAndOverrides) {

@@ -136,8 +136,9 @@ class PlaneFitCorrector {
   // Throws sylva::Error("disparity", ...) / ("image", ...) for wrong types or sizes and
   // Error("disparity", "no valid disparity") when nothing is measured.
   PlaneFitResult correct(const cv::Mat& image, const cv::Mat& disparity) const;
-  // Same with a given segmentation (labels CV_32SC1 of the image size, -1 = no facet): for tests
-  // and for callers that already hold superpixels.
+  // Same with a given segmentation (labels CV_32SC1 of the image size, -1 = no facet, others
+  // < facets.count; Error("facets", ...) otherwise): for tests and for callers that already hold
+  // superpixels.
   PlaneFitResult correct(const Segmentation& facets, const cv::Mat& disparity) const;
 
  private:
