@@ -55,7 +55,7 @@ struct DepthCorrectOptions {
   RerunOptions rerun;
 };
 
-double finiteMax(const cv::Mat& d) {
+double finiteMaxDisparity(const cv::Mat& d) {
   double hi = 0;
   for (int y = 0; y < d.rows; ++y) {
     const float* p = d.ptr<float>(y);
@@ -112,7 +112,7 @@ void runDepthCorrect(const DepthCorrectOptions& o, Context& ctx) {
   timings.append(r.timings);
   throwIfInterrupted();
 
-  const double hi = std::max(finiteMax(r.disparity), finiteMax(raw));
+  const double hi = std::max(finiteMaxDisparity(r.disparity), finiteMaxDisparity(raw));
   const fs::path disparityPath = out / "disparity.tiff", rawPath = out / "raw_disparity.tiff";
   const fs::path colourPath = out / "depth_colour.png", regionsPath = out / "regions.png";
   const fs::path beforeAfterPath = out / "before_after.png";

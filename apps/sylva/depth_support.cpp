@@ -20,7 +20,7 @@ namespace sylva::cli {
 
 namespace {
 
-std::string sizeOf(const cv::Mat& m) { return std::to_string(m.cols) + "x" + std::to_string(m.rows); }
+std::string matSizeText(const cv::Mat& m) { return std::to_string(m.cols) + "x" + std::to_string(m.rows); }
 
 // A library error about "left" / "right" / "image" / "disparity" restated about the file.
 [[noreturn]] void rethrowAbout(const Error& e, const std::map<std::string, std::string>& files) {
@@ -33,7 +33,7 @@ std::string sizeOf(const cv::Mat& m) { return std::to_string(m.cols) + "x" + std
 StereoViews readStereoViews(const StereoPairFiles& files) {
   StereoViews v{io::readImageFile(files.left), io::readImageFile(files.right)};
   if (v.left.size() != v.right.size())
-    throw Error(files.right, "size " + sizeOf(v.right) + " differs from the left view's " + sizeOf(v.left) +
+    throw Error(files.right, "size " + matSizeText(v.right) + " differs from the left view's " + matSizeText(v.left) +
                                  " (" + files.left + "): a rectified pair has views of one size");
   return v;
 }
@@ -151,7 +151,7 @@ cv::Mat nonOccludedMask(const std::string& mask, const std::string& occluded, cv
   const std::string& file = mask.empty() ? occluded : mask;
   if (file.empty()) return {};
   cv::Mat m = io::readMask(file);
-  if (m.size() != size) throw Error(file, "mask size " + sizeOf(m) + " differs from the truth's");
+  if (m.size() != size) throw Error(file, "mask size " + matSizeText(m) + " differs from the truth's");
   if (mask.empty()) cv::bitwise_not(m, m);
   return m;
 }

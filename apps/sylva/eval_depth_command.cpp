@@ -44,7 +44,7 @@ struct EvalDepthOptions {
   RerunOptions rerun;
 };
 
-void printRow(const std::string& name, const eval::DepthMetrics& m) {
+void printDepthRow(const std::string& name, const eval::DepthMetrics& m) {
   const auto pct = [](double v) { return std::isfinite(v) ? 100.0 * v : std::nan(""); };
   std::printf("%-16s %7.2f %7.2f %11.2f %7.3f %8.2f %9.2f\n", name.c_str(), pct(m.bad1), pct(m.bad2), pct(m.bad1NonOcc),
               m.mae, pct(m.facetsWithinTolerance), pct(m.coverage));
@@ -95,7 +95,7 @@ void runEvalDepth(const EvalDepthOptions& o, Context& ctx) {
   report.extra()["facet_tolerance_px"] = ep.facetTolerance;
   std::printf("%-16s %7s %7s %11s %7s %8s %9s\n", "method", "bad1 %", "bad2 %", "bad1_nonocc", "mae px", "facets %",
               "coverage");
-  printRow("prediction", m);
+  printDepthRow("prediction", m);
   if (o.baselines) {
     const StereoViews views = readStereoViews(o.pair);
     if (views.left.size() != truth.size()) throw Error(o.pair.left, "view size differs from the truth's");
@@ -103,7 +103,7 @@ void runEvalDepth(const EvalDepthOptions& o, Context& ctx) {
     for (const auto& [name, disparity] : baselineDisparities(views, o.pair, o.matcher, nullptr)) {
       const eval::DepthMetrics b = eval::evaluateDisparity(disparity, truth, mask, facetsPtr, ep);
       baselines[name] = eval::toJson(b);
-      printRow(name, b);
+      printDepthRow(name, b);
     }
     report.extra()["baselines"] = baselines;
     report.parameters()["left"] = o.pair.left;

@@ -15,7 +15,7 @@
 namespace sylva::depth {
 namespace {
 
-bool measured(float d) noexcept { return std::isfinite(d) && d > 0.0f; }
+bool isMeasuredDisparity(float d) noexcept { return std::isfinite(d) && d > 0.0f; }
 
 // Pixels of every facet, raster order inside each facet (counting sort of the label image).
 struct FacetPixels {
@@ -161,7 +161,7 @@ struct FacetWork {
   std::vector<std::uint8_t> denoised; // per point: 1 = changed by eq. 2.19
 };
 
-void checkInputs(const cv::Size& size, const cv::Mat& disparity) {
+void checkDisparityInput(const cv::Size& size, const cv::Mat& disparity) {
   if (disparity.empty()) throw Error("disparity", "empty disparity image");
   if (disparity.type() != CV_32FC1)
     throw Error("disparity", "expected a single-channel float32 disparity image (convert integer encodings first)");
@@ -180,7 +180,7 @@ PlaneFitResult PlaneFitCorrector::correct(const cv::Mat& image, const cv::Mat& d
   const int depth = image.depth();
   if ((depth != CV_8U && depth != CV_16U && depth != CV_32F) || (image.channels() != 1 && image.channels() != 3))
     throw Error("image", "expected an 8-bit, 16-bit or float image with 1 or 3 channels");
-  checkInputs(image.size(), disparity);
+  checkDisparityInput(image.size(), disparity);
   StageTimings seg;
   Segmentation facets;
   {
@@ -197,13 +197,13 @@ PlaneFitResult PlaneFitCorrector::correct(const Segmentation& facets, const cv::
   const PlaneFitParams& p = params_;
   if (facets.labels.type() != CV_32SC1) throw Error("facets", "facet labels must be CV_32SC1");
   if (facets.count < 0) throw Error("facets", "negative facet count");
-  checkInputs(facets.labels.size(), disparity);
+  checkDisparityInput(facets.labels.size(), disparity);
   const cv::Mat disp = disparity.isContinuous() ? disparity : disparity.clone();
   const cv::Mat labels = facets.labels.isContinuous() ? facets.labels : facets.labels.clone();
   {
     const auto* dp = disp.ptr<float>();
     const std::size_t n = disp.total();
-    if (std::none_of(dp, dp + n, measured)) throw Error("disparity", "no valid disparity (every pixel is unknown)");
+    if (std::none_of(dp, dp + n, isMeasuredDisparity)) throw Error("disparity", "no valid disparity (every pixel is unknown)");
   }
   PlaneFitResult r;
   r.facets = facets;
@@ -230,7 +230,7 @@ PlaneFitResult PlaneFitCorrector::correct(const Segmentation& facets, const cv::
         w.d.reserve(static_cast<std::size_t>(fr.pixels));
         for (int k = begin; k < end; ++k) {
           const int i = groups.pixel[static_cast<std::size_t>(k)];
-          if (!measured(dp[i])) continue;
+          if (!isMeasuredDisparity(dp[i])) continue;
           w.u.push_back(static_cast<float>(i % cols));
           w.v.push_back(static_cast<float>(i / cols));
           w.d.push_back(dp[i]);
@@ -393,8 +393,8 @@ PlaneFitResult PlaneFitCorrector::correct(const Segmentation& facets, const cv::
     const std::size_t total = disp.total();
     for (std::size_t i = 0; i < total; ++i)
       if (lab[i] < 0) {
-        out[i] = measured(dp[i]) ? dp[i] : nan;
-        status[i] = measured(dp[i]) ? kPixelKept : kPixelUnknown;
+        out[i] = isMeasuredDisparity(dp[i]) ? dp[i] : nan;
+        status[i] = isMeasuredDisparity(dp[i]) ? kPixelKept : kPixelUnknown;
       }
     cv::parallel_for_(cv::Range(0, count), [&](const cv::Range& range) {
       for (int f = range.start; f < range.end; ++f) {
@@ -406,7 +406,7 @@ PlaneFitResult PlaneFitCorrector::correct(const Segmentation& facets, const cv::
         std::size_t m = 0;
         for (int k = begin; k < end; ++k) {
           const int i = groups.pixel[static_cast<std::size_t>(k)];
-          const bool has = measured(dp[i]);
+          const bool has = isMeasuredDisparity(dp[i]);
           const std::size_t point = has ? m++ : 0;
           if (!fr.plane.valid) {
             out[i] = has ? dp[i] : nan;

@@ -13,14 +13,14 @@
 namespace sylva::depth {
 namespace {
 
-void checkView(const cv::Mat& image, const char* subject) {
+void checkStereoView(const cv::Mat& image, const char* subject) {
   if (image.empty()) throw Error(subject, "empty image");
   const int d = image.depth();
   if ((d != CV_8U && d != CV_16U && d != CV_32F) || (image.channels() != 1 && image.channels() != 3))
     throw Error(subject, "expected an 8-bit, 16-bit or float image with 1 or 3 channels");
 }
 
-cv::Mat to8Bit(const cv::Mat& image) {
+cv::Mat stereoTo8Bit(const cv::Mat& image) {
   if (image.depth() == CV_8U) return image;
   cv::Mat out;
   if (image.depth() == CV_16U) {
@@ -46,7 +46,7 @@ cv::Mat fromFixedPoint(const cv::Mat& fixed, int minDisparity) {
   return out;
 }
 
-cv::Ptr<cv::StereoMatcher> makeMatcher(const StereoMatchParams& p) {
+cv::Ptr<cv::StereoMatcher> makeStereoMatcher(const StereoMatchParams& p) {
   const int b = p.effectiveBlockSize();
   if (p.matcher == MatcherKind::Bm) {
     auto bm = cv::StereoBM::create(p.numDisparities, b);
@@ -89,8 +89,8 @@ const ParamTable<StereoMatchParams>& StereoMatchParams::table() {
 void StereoMatchParams::validate() const { table().validate(*this, "stereo"); }
 
 cv::Mat toMatchingGrey(const cv::Mat& image) {
-  checkView(image, "image");
-  const cv::Mat eight = to8Bit(image);
+  checkStereoView(image, "image");
+  const cv::Mat eight = stereoTo8Bit(image);
   if (eight.channels() == 1) return eight;
   cv::Mat grey;
   cv::cvtColor(eight, grey, cv::COLOR_BGR2GRAY);
@@ -98,8 +98,8 @@ cv::Mat toMatchingGrey(const cv::Mat& image) {
 }
 
 cv::Mat toGuideColour(const cv::Mat& image) {
-  checkView(image, "image");
-  const cv::Mat eight = to8Bit(image);
+  checkStereoView(image, "image");
+  const cv::Mat eight = stereoTo8Bit(image);
   if (eight.channels() == 3) return eight;
   cv::Mat colour;
   cv::cvtColor(eight, colour, cv::COLOR_GRAY2BGR);
@@ -108,15 +108,15 @@ cv::Mat toGuideColour(const cv::Mat& image) {
 
 StereoMatch matchStereo(const cv::Mat& left, const cv::Mat& right, const StereoMatchParams& params) {
   params.validate();
-  checkView(left, "left");
-  checkView(right, "right");
+  checkStereoView(left, "left");
+  checkStereoView(right, "right");
   if (left.size() != right.size())
     throw Error("right", "size " + std::to_string(right.cols) + "x" + std::to_string(right.rows) +
                              " differs from the left view's " + std::to_string(left.cols) + "x" +
                              std::to_string(left.rows));
   StereoMatch m;
   const cv::Mat gl = toMatchingGrey(left), gr = toMatchingGrey(right);
-  cv::Ptr<cv::StereoMatcher> matcher = makeMatcher(params);
+  cv::Ptr<cv::StereoMatcher> matcher = makeStereoMatcher(params);
   cv::Mat fixedLeft;
   {
     ScopedStage t(&m.timings, "matcher");

@@ -12,27 +12,27 @@
 namespace sylva::eval {
 namespace {
 
-bool known(float d) noexcept { return std::isfinite(d) && d > 0.0f; }
+bool hasDisparityValue(float d) noexcept { return std::isfinite(d) && d > 0.0f; }
 
-void checkSame(const cv::Mat& m, const cv::Mat& truth, int type, const char* subject) {
+void checkDepthInput(const cv::Mat& m, const cv::Mat& truth, int type, const char* subject) {
   if (m.type() != type) throw Error(subject, type == CV_32FC1 ? "expected CV_32FC1 disparity" : "expected an 8-bit mask");
   if (m.size() != truth.size())
     throw Error(subject, "size " + std::to_string(m.cols) + "x" + std::to_string(m.rows) + " differs from the truth's " +
                              std::to_string(truth.cols) + "x" + std::to_string(truth.rows));
 }
 
-double share(long num, long den) { return den > 0 ? double(num) / double(den) : std::numeric_limits<double>::quiet_NaN(); }
+double depthShare(long num, long den) { return den > 0 ? double(num) / double(den) : std::numeric_limits<double>::quiet_NaN(); }
 
-nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json depthJsonNumber(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 }  // namespace
 
 DepthMetrics evaluateDisparity(const cv::Mat& pred, const cv::Mat& truth, const cv::Mat& nonOccluded,
                                const Segmentation* facets, const DepthEvalParams& params, const cv::Mat& evaluate) {
   if (truth.type() != CV_32FC1) throw Error("truth", "expected CV_32FC1 disparity");
-  checkSame(pred, truth, CV_32FC1, "prediction");
-  if (!nonOccluded.empty()) checkSame(nonOccluded, truth, CV_8UC1, "mask");
-  if (!evaluate.empty()) checkSame(evaluate, truth, CV_8UC1, "mask");
+  checkDepthInput(pred, truth, CV_32FC1, "prediction");
+  if (!nonOccluded.empty()) checkDepthInput(nonOccluded, truth, CV_8UC1, "mask");
+  if (!evaluate.empty()) checkDepthInput(evaluate, truth, CV_8UC1, "mask");
   if (facets && facets->labels.size() != truth.size()) throw Error("facets", "label image size differs from the truth's");
   DepthMetrics m;
   long evaluated = 0, bad1 = 0, bad2 = 0, covered = 0, nonocc = 0, badNonocc = 0;
@@ -47,9 +47,9 @@ DepthMetrics evaluateDisparity(const cv::Mat& pred, const cv::Mat& truth, const 
     const std::uint8_t* ev = evaluate.empty() ? nullptr : evaluate.ptr<std::uint8_t>(y);
     const int* lab = facets ? facets->labels.ptr<int>(y) : nullptr;
     for (int x = 0; x < truth.cols; ++x) {
-      if (!known(t[x]) || (ev && !ev[x])) continue;
+      if (!hasDisparityValue(t[x]) || (ev && !ev[x])) continue;
       ++evaluated;
-      const bool has = known(p[x]);
+      const bool has = hasDisparityValue(p[x]);
       const float err = has ? std::abs(p[x] - t[x]) : inf;
       if (has) {
         ++covered;
@@ -66,11 +66,11 @@ DepthMetrics evaluateDisparity(const cv::Mat& pred, const cv::Mat& truth, const 
   }
   m.evaluatedPixels = evaluated;
   m.nonOccludedPixels = nonocc;
-  m.bad1 = share(bad1, evaluated);
-  m.bad2 = share(bad2, evaluated);
-  m.coverage = share(covered, evaluated);
+  m.bad1 = depthShare(bad1, evaluated);
+  m.bad2 = depthShare(bad2, evaluated);
+  m.coverage = depthShare(covered, evaluated);
   m.mae = covered ? absSum / double(covered) : std::numeric_limits<double>::quiet_NaN();
-  if (!nonOccluded.empty()) m.bad1NonOcc = share(badNonocc, nonocc);
+  if (!nonOccluded.empty()) m.bad1NonOcc = depthShare(badNonocc, nonocc);
   if (facets) {
     long good = 0;
     for (auto& e : facetErr) {
@@ -81,18 +81,18 @@ DepthMetrics evaluateDisparity(const cv::Mat& pred, const cv::Mat& truth, const 
       std::nth_element(e.begin(), mid, e.end());
       good += *mid <= params.facetTolerance;
     }
-    m.facetsWithinTolerance = share(good, m.facetsEvaluated);
+    m.facetsWithinTolerance = depthShare(good, m.facetsEvaluated);
   }
   return m;
 }
 
 nlohmann::json toJson(const DepthMetrics& m) {
-  return {{"bad1", number(m.bad1)},
-          {"bad2", number(m.bad2)},
-          {"bad1_nonocc", number(m.bad1NonOcc)},
-          {"mae", number(m.mae)},
-          {"facets_within_tolerance", number(m.facetsWithinTolerance)},
-          {"coverage", number(m.coverage)},
+  return {{"bad1", depthJsonNumber(m.bad1)},
+          {"bad2", depthJsonNumber(m.bad2)},
+          {"bad1_nonocc", depthJsonNumber(m.bad1NonOcc)},
+          {"mae", depthJsonNumber(m.mae)},
+          {"facets_within_tolerance", depthJsonNumber(m.facetsWithinTolerance)},
+          {"coverage", depthJsonNumber(m.coverage)},
           {"evaluated_pixels", m.evaluatedPixels},
           {"nonocc_pixels", m.nonOccludedPixels},
           {"facets_evaluated", m.facetsEvaluated}};

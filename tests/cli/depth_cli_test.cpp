@@ -14,15 +14,15 @@ using DepthCli = CliTest;
 
 const std::string kCones = "middlebury-cones/";
 
-std::string data(const std::string& sub) { return dataPath(sub).string(); }
+std::string depthDataFile(const std::string& sub) { return dataPath(sub).string(); }
 
 // No file at all in `folder` (it may exist, created empty by the folder check).
-bool nothingWritten(const fs::path& folder) { return !fs::exists(folder) || fs::is_empty(folder); }
+bool depthNothingWritten(const fs::path& folder) { return !fs::exists(folder) || fs::is_empty(folder); }
 
 TEST_F(DepthCli, CorrectsTheConesPairAndEvaluatesWithBaselines) {
   SYLVA_REQUIRE_DATA("middlebury-cones");
-  const CliResult r = run({"depth", "correct", "--left", data(kCones + "left_rgb.tif"), "--right",
-                           data(kCones + "right_rgb.tif"), "--threads", "2", "--out", path("out"), "-q"});
+  const CliResult r = run({"depth", "correct", "--left", depthDataFile(kCones + "left_rgb.tif"), "--right",
+                           depthDataFile(kCones + "right_rgb.tif"), "--threads", "2", "--out", path("out"), "-q"});
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* f : {"disparity.tiff", "raw_disparity.tiff", "depth_colour.png", "regions.png", "before_after.png", "report.json"})
     EXPECT_TRUE(fs::exists(dir() / "out" / f)) << f;
@@ -36,9 +36,9 @@ TEST_F(DepthCli, CorrectsTheConesPairAndEvaluatesWithBaselines) {
   EXPECT_GT(c["filled_pixels"].get<int>(), 0);
   EXPECT_EQ(rep["parameters"]["stereo"]["matcher"], "bm");
 
-  const CliResult e = run({"eval", "depth", "--pred", path("out/disparity.tiff"), "--truth", data(kCones + "disp_left.tif"),
-                           "--mask", data(kCones + "occlusion.png"), "--baselines", "--left", data(kCones + "left_rgb.tif"),
-                           "--right", data(kCones + "right_rgb.tif"), "-q"});
+  const CliResult e = run({"eval", "depth", "--pred", path("out/disparity.tiff"), "--truth", depthDataFile(kCones + "disp_left.tif"),
+                           "--mask", depthDataFile(kCones + "occlusion.png"), "--baselines", "--left", depthDataFile(kCones + "left_rgb.tif"),
+                           "--right", depthDataFile(kCones + "right_rgb.tif"), "-q"});
   ASSERT_EQ(e.code, 0) << e.err;
   const nlohmann::json ev = readJson(dir() / "out" / "eval.json");
   EXPECT_EQ(ev["command"], "eval depth");
@@ -54,25 +54,25 @@ TEST_F(DepthCli, CorrectsAGivenDisparityWithItsInvalidValue) {
   SYLVA_REQUIRE_DATA("middlebury-stereo");
   // Teddy's 8-bit truth (s = 4) with the 0 = unknown pixels: a given disparity with holes.
   const std::string teddy = "middlebury-stereo/teddy/";
-  const CliResult r = run({"depth", "correct", "--image", data(teddy + "imL.png"), "--disparity",
-                           data(teddy + "groundtruth.png"), "--scale", "4", "--invalid", "255", "--out", path("t"), "-q"});
+  const CliResult r = run({"depth", "correct", "--image", depthDataFile(teddy + "imL.png"), "--disparity",
+                           depthDataFile(teddy + "groundtruth.png"), "--scale", "4", "--invalid", "255", "--out", path("t"), "-q"});
   ASSERT_EQ(r.code, 0) << r.err;
   const cv::Mat raw = cv::imread(path("t/raw_disparity.tiff"), cv::IMREAD_UNCHANGED);
   const cv::Mat cor = cv::imread(path("t/disparity.tiff"), cv::IMREAD_UNCHANGED);
   EXPECT_GT(cv::countNonZero(cor == cor), cv::countNonZero(raw == raw));  // NaN != NaN: fewer unknowns
   // An 8-bit disparity without its scale is refused, naming the file.
-  const CliResult noScale = run({"depth", "correct", "--image", data(teddy + "imL.png"), "--disparity",
-                                 data(teddy + "groundtruth.png"), "--out", path("t2")});
+  const CliResult noScale = run({"depth", "correct", "--image", depthDataFile(teddy + "imL.png"), "--disparity",
+                                 depthDataFile(teddy + "groundtruth.png"), "--out", path("t2")});
   EXPECT_EQ(noScale.code, 1);
   ASSERT_EQ(noScale.errorLines().size(), 1u) << noScale.err;
   EXPECT_NE(noScale.errorLines()[0].find("groundtruth.png"), std::string::npos);
-  EXPECT_TRUE(nothingWritten(dir() / "t2"));
+  EXPECT_TRUE(depthNothingWritten(dir() / "t2"));
 }
 
 TEST_F(DepthCli, BadInputGivesOneErrorLineAndWritesNothing) {
   SYLVA_REQUIRE_DATA("middlebury-cones");
   SYLVA_REQUIRE_DATA("middlebury-stereo");
-  const std::string left = data(kCones + "left_rgb.tif");
+  const std::string left = depthDataFile(kCones + "left_rgb.tif");
   const auto expectRefused = [&](const std::vector<std::string>& args, const std::string& file, const std::string& out) {
     std::vector<std::string> full = {"depth", "correct"};
     full.insert(full.end(), args.begin(), args.end());
@@ -82,16 +82,16 @@ TEST_F(DepthCli, BadInputGivesOneErrorLineAndWritesNothing) {
     EXPECT_EQ(r.code, 1) << r.err;
     ASSERT_EQ(r.errorLines().size(), 1u) << r.err;
     EXPECT_EQ(r.errorLines()[0].rfind("sylva: error: " + file + ": ", 0), 0u) << r.errorLines()[0];
-    EXPECT_TRUE(nothingWritten(dir() / out));
+    EXPECT_TRUE(depthNothingWritten(dir() / out));
   };
   // Views of different sizes (tsukuba's right view is 384x288).
-  const std::string smallRight = data("middlebury-stereo/tsukuba/imR.png");
+  const std::string smallRight = depthDataFile("middlebury-stereo/tsukuba/imR.png");
   expectRefused({"--left", left, "--right", smallRight}, smallRight, "sizes");
   // A colour image given as disparity.
-  const std::string colour = data("middlebury-stereo/teddy/imL.png");
+  const std::string colour = depthDataFile("middlebury-stereo/teddy/imL.png");
   expectRefused({"--image", left, "--disparity", colour, "--scale", "4"}, colour, "colour");
   // A disparity of another size.
-  const std::string tsukubaTruth = data("middlebury-stereo/tsukuba/groundtruth.bmp");
+  const std::string tsukubaTruth = depthDataFile("middlebury-stereo/tsukuba/groundtruth.bmp");
   expectRefused({"--image", left, "--disparity", tsukubaTruth, "--scale", "16"}, tsukubaTruth, "size");
   // All invalid.
   const std::string zeros = path("zeros.tiff");
@@ -105,7 +105,7 @@ TEST_F(DepthCli, BadInputGivesOneErrorLineAndWritesNothing) {
 
 TEST_F(DepthCli, UsageErrorsExit64) {
   SYLVA_REQUIRE_DATA("middlebury-cones");
-  const std::string left = data(kCones + "left_rgb.tif"), right = data(kCones + "right_rgb.tif");
+  const std::string left = depthDataFile(kCones + "left_rgb.tif"), right = depthDataFile(kCones + "right_rgb.tif");
   EXPECT_EQ(run({"depth", "correct", "--left", left, "--right", right, "--matcher", "census", "--out", path("a")}).code, 64);
   EXPECT_EQ(run({"depth", "correct", "--left", left, "--out", path("b")}).code, 64);
   EXPECT_EQ(run({"depth", "correct", "--left", left, "--right", right, "--image", left, "--disparity", left, "--out",
@@ -118,13 +118,13 @@ TEST_F(DepthCli, UsageErrorsExit64) {
                  path("e")})
                 .code,
             64);
-  for (const char* f : {"a", "b", "c", "d", "e"}) EXPECT_TRUE(nothingWritten(dir() / f)) << f;
+  for (const char* f : {"a", "b", "c", "d", "e"}) EXPECT_TRUE(depthNothingWritten(dir() / f)) << f;
 }
 
 TEST_F(DepthCli, RerunNeedsOverwrite) {
   SYLVA_REQUIRE_DATA("middlebury-cones");
-  const std::vector<std::string> args = {"depth", "correct", "--image", data(kCones + "left_rgb.tif"), "--disparity",
-                                         data(kCones + "disp_left.tif"), "--out", path("o"), "-q"};
+  const std::vector<std::string> args = {"depth", "correct", "--image", depthDataFile(kCones + "left_rgb.tif"), "--disparity",
+                                         depthDataFile(kCones + "disp_left.tif"), "--out", path("o"), "-q"};
   ASSERT_EQ(run(args).code, 0);
   EXPECT_NE(run(args).code, 0);
   std::vector<std::string> again = args;
@@ -134,7 +134,7 @@ TEST_F(DepthCli, RerunNeedsOverwrite) {
 
 TEST_F(DepthCli, BenchPrintsOneJsonObjectWithTheStageTimes) {
   SYLVA_REQUIRE_DATA("middlebury-cones");
-  const CliResult r = run({"bench", "depth", "--left", data(kCones + "left_rgb.tif"), "--right", data(kCones + "right_rgb.tif"),
+  const CliResult r = run({"bench", "depth", "--left", depthDataFile(kCones + "left_rgb.tif"), "--right", depthDataFile(kCones + "right_rgb.tif"),
                            "--repeat", "2", "--threads", "2", "--json"});
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);
