@@ -4,6 +4,12 @@
 //   sylva depth correct --left L --right R [--matcher bm|sgbm] [--num-disparities 64]
 //                       [--block-size 0] [--params P.json] [--set key=value ...] [--threads 0] --out OUT
 //   sylva depth correct --image IMG --disparity D [--scale S] [--invalid V] [...] --out OUT
+//   sylva depth correct --image IMG --depth Z [--scale S] [--invalid V] [...] --out OUT
+//
+// With --depth the map is a depth image (PMD, lidar DIoI): converted to disparity FB / Z (--fb, or
+// the constant that puts the median depth at 32 px: planes are planar in 1/Z, and the corrector's
+// thresholds are in disparity pixels), corrected, and written back as OUT/depth.tiff /
+// raw_depth.tiff in the file's unit / --scale.
 //
 // Writes OUT/disparity.tiff (float32 corrected disparity, px, NaN = unknown), OUT/raw_disparity.tiff
 // (the input disparity as read or matched, NaN = unknown), OUT/depth_colour.png (corrected
@@ -13,6 +19,7 @@
 // file and writes nothing.
 #include <opencv2/core/utility.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -45,8 +52,9 @@ namespace fs = std::filesystem;
 struct DepthCorrectOptions {
   StereoPairFiles pair;
   MatcherOptions matcher;
-  std::string image, disparity;
+  std::string image, disparity, depthMap;
   double scale = 0.0;
+  double focalBaseline = 0.0;
   std::string invalid;
   std::string params;
   std::vector<std::string> sets;
@@ -54,6 +62,18 @@ struct DepthCorrectOptions {
   std::string out;
   RerunOptions rerun;
 };
+
+// k / v where v is finite and > 0, NaN elsewhere: depth <-> disparity with k = fx * baseline.
+cv::Mat reciprocalTimes(const cv::Mat& m, double k) {
+  cv::Mat out(m.size(), CV_32FC1);
+  for (int y = 0; y < m.rows; ++y) {
+    const float* in = m.ptr<float>(y);
+    float* o = out.ptr<float>(y);
+    for (int x = 0; x < m.cols; ++x)
+      o[x] = std::isfinite(in[x]) && in[x] > 0 ? static_cast<float>(k / in[x]) : std::numeric_limits<float>::quiet_NaN();
+  }
+  return out;
+}
 
 double finiteMaxDisparity(const cv::Mat& d) {
   double hi = 0;
@@ -67,16 +87,22 @@ double finiteMaxDisparity(const cv::Mat& d) {
 
 void runDepthCorrect(const DepthCorrectOptions& o, Context& ctx) {
   const bool stereo = !o.pair.left.empty() || !o.pair.right.empty();
-  const bool given = !o.image.empty() || !o.disparity.empty();
+  // --depth D is the --disparity form for depth maps (PMD, lidar DIoI): corrected as inverse depth.
+  const bool isDepth = !o.depthMap.empty();
+  const std::string mapFile = isDepth ? o.depthMap : o.disparity;
+  const bool given = !o.image.empty() || !mapFile.empty();
   if (stereo == given) throw Error("--left", "give either --left and --right (a stereo pair) or --image and --disparity");
   if (stereo && (o.pair.left.empty() || o.pair.right.empty()))
     throw Error(o.pair.left.empty() ? "--left" : "--right", "a stereo pair needs both --left and --right");
-  if (given && (o.image.empty() || o.disparity.empty()))
-    throw Error(o.image.empty() ? "--image" : "--disparity", "a given disparity needs both --image and --disparity");
-  if (stereo && (o.scale != 0.0 || !o.invalid.empty())) throw Error("--scale", "--scale and --invalid describe a --disparity file");
+  if (given && (o.image.empty() || mapFile.empty()))
+    throw Error(o.image.empty() ? "--image" : "--disparity", "a given map needs --image and --disparity (or --depth)");
+  if (stereo && (o.scale != 0.0 || !o.invalid.empty()))
+    throw Error("--scale", "--scale and --invalid describe a --disparity / --depth file");
   const std::optional<double> invalid =
       o.invalid.empty() ? std::nullopt : std::optional<double>(parseNumber(o.invalid, "--invalid"));
   if (o.scale < 0 || !std::isfinite(o.scale)) throw Error("--scale", "must be >= 0 (0 = the format's default)");
+  if (o.focalBaseline < 0 || !std::isfinite(o.focalBaseline)) throw Error("--fb", "must be > 0 (or 0 = automatic)");
+  if (o.focalBaseline > 0 && !isDepth) throw Error("--fb", "converts a --depth map; a disparity needs none");
   const int threads = threadCount(o.threads);
   const depth::PlaneFitParams params = correctorParams(o.params, o.sets);
   const depth::MatcherKind kind = matcherKind(o.matcher.matcher);
@@ -87,6 +113,7 @@ void runDepthCorrect(const DepthCorrectOptions& o, Context& ctx) {
 
   const auto t0 = std::chrono::steady_clock::now();
   cv::Mat image, raw;
+  double fb = 0;  // fx * baseline of a --depth map's conversion
   StageTimings timings;
   std::string imageFile, disparityFile;
   if (stereo) {
@@ -100,10 +127,22 @@ void runDepthCorrect(const DepthCorrectOptions& o, Context& ctx) {
   } else {
     image = io::readImageFile(o.image);
     imageFile = o.image;
-    disparityFile = o.disparity;
-    raw = io::readDisparity(o.disparity, o.scale, invalid);
+    disparityFile = mapFile;
+    raw = io::readDisparity(mapFile, o.scale, invalid);
+    if (isDepth) {
+      // The corrector's thresholds are in disparity pixels: convert with fx * B when given, else
+      // with the constant that puts the median depth at 32 px (planes are planar either way).
+      std::vector<float> valid;
+      for (int y = 0; y < raw.rows; ++y)
+        for (int x = 0; x < raw.cols; ++x)
+          if (const float z = raw.at<float>(y, x); std::isfinite(z)) valid.push_back(z);
+      if (valid.empty()) throw Error(mapFile, "no valid depth (every pixel is unknown)");
+      std::nth_element(valid.begin(), valid.begin() + static_cast<std::ptrdiff_t>(valid.size() / 2), valid.end());
+      fb = o.focalBaseline > 0 ? o.focalBaseline : 32.0 * valid[valid.size() / 2];
+      raw = reciprocalTimes(raw, fb);
+    }
     if (raw.size() != image.size())
-      throw Error(o.disparity, "size " + std::to_string(raw.cols) + "x" + std::to_string(raw.rows) +
+      throw Error(mapFile, "size " + std::to_string(raw.cols) + "x" + std::to_string(raw.rows) +
                                    " differs from the image's " + std::to_string(image.cols) + "x" +
                                    std::to_string(image.rows) + " (" + o.image + ")");
   }
@@ -113,13 +152,16 @@ void runDepthCorrect(const DepthCorrectOptions& o, Context& ctx) {
   throwIfInterrupted();
 
   const double hi = std::max(finiteMaxDisparity(r.disparity), finiteMaxDisparity(raw));
-  const fs::path disparityPath = out / "disparity.tiff", rawPath = out / "raw_disparity.tiff";
+  const std::string stem = isDepth ? "depth" : "disparity";
+  const fs::path disparityPath = out / (stem + ".tiff"), rawPath = out / ("raw_" + stem + ".tiff");
   const fs::path colourPath = out / "depth_colour.png", regionsPath = out / "regions.png";
   const fs::path beforeAfterPath = out / "before_after.png";
-  writeAllOrNothing({imageProduct(disparityPath, r.disparity), imageProduct(rawPath, raw),
-                     imageProduct(colourPath, disparityPicture(r.disparity, hi)),
+  const std::string unit = isDepth ? "fx B / depth, px" : "disparity px";
+  writeAllOrNothing({imageProduct(disparityPath, isDepth ? reciprocalTimes(r.disparity, fb) : r.disparity),
+                     imageProduct(rawPath, isDepth ? reciprocalTimes(raw, fb) : raw),
+                     imageProduct(colourPath, disparityPicture(r.disparity, hi, unit)),
                      imageProduct(regionsPath, facetKindPicture(image, r)),
-                     imageProduct(beforeAfterPath, beforeAfterPicture(raw, r.disparity, hi))});
+                     imageProduct(beforeAfterPath, beforeAfterPicture(raw, r.disparity, hi, unit))});
   RunReport report("depth correct", out);
   report.parameters() = {{"depth", params.toJson()}};
   if (stereo)
@@ -127,9 +169,10 @@ void runDepthCorrect(const DepthCorrectOptions& o, Context& ctx) {
                                      {"numDisparities", mp.numDisparities},
                                      {"blockSize", mp.effectiveBlockSize()}};
   report.parameters()["threads"] = threads;
+  if (isDepth) report.parameters()["focalBaseline"] = fb;
   report.setPlanned(1);
   nlohmann::json inputs = stereo ? nlohmann::json{{"left", o.pair.left}, {"right", o.pair.right}}
-                                 : nlohmann::json{{"image", o.image}, {"disparity", o.disparity}};
+                                 : nlohmann::json{{"image", o.image}, {isDepth ? "depth" : "disparity", mapFile}};
   const std::string id = inputId(stereo ? o.pair.left : o.image);
   report.addItem(id,
                  {{"inputs", inputs},
@@ -137,8 +180,8 @@ void runDepthCorrect(const DepthCorrectOptions& o, Context& ctx) {
                   {"height", image.rows},
                   {"correction", r.summary()},
                   {"timings", timings.toJson()}},
-                 {{"disparity", disparityPath},
-                  {"raw_disparity", rawPath},
+                 {{stem, disparityPath},
+                  {"raw_" + stem, rawPath},
                   {"depth_colour", colourPath},
                   {"regions", regionsPath},
                   {"before_after", beforeAfterPath}});
@@ -170,6 +213,13 @@ void registerDepthCommand(CLI::App& app, Context& ctx) {
   cmd->add_option("--image", o->image, "Colour image the --disparity belongs to");
   cmd->add_option("--disparity", o->disparity,
                   "Disparity image to correct (float TIFF, PFM, 16-bit PNG / 256, 8-bit PNG with --scale)");
+  cmd->add_option("--depth", o->depthMap,
+                  "Depth map to correct instead of --disparity (PMD, lidar; same formats): corrected as inverse "
+                  "depth, written as depth.tiff in the file's unit / --scale")
+      ->excludes("--disparity");
+  cmd->add_option("--fb", o->focalBaseline,
+                  "With --depth: fx * baseline (px x depth unit), disparity = FB / depth "
+                  "(default: the value that puts the median depth at 32 px)");
   cmd->add_option("--scale", o->scale, "Stored value per pixel of disparity in --disparity (0 = the format's default)");
   cmd->add_option("--invalid", o->invalid, "Stored value of --disparity that means unknown (besides <= 0 and NaN)");
   cmd->add_option("--params", o->params, "Corrector parameter file (JSON object of depth parameters)");

@@ -156,18 +156,18 @@ cv::Mat nonOccludedMask(const std::string& mask, const std::string& occluded, cv
   return m;
 }
 
-cv::Mat disparityPicture(const cv::Mat& disparity, double maxDisparity) {
+cv::Mat disparityPicture(const cv::Mat& disparity, double maxDisparity, const std::string& unit) {
   const double hi = maxDisparity > 0 ? maxDisparity : 1.0;
-  return withColourBar(colourMap(disparity, 0.0, hi), 0.0, hi, "disparity px");
+  return withColourBar(colourMap(disparity, 0.0, hi), 0.0, hi, unit);
 }
 
-cv::Mat beforeAfterPicture(const cv::Mat& before, const cv::Mat& after, double maxDisparity) {
+cv::Mat beforeAfterPicture(const cv::Mat& before, const cv::Mat& after, double maxDisparity, const std::string& unit) {
   const double hi = maxDisparity > 0 ? maxDisparity : 1.0;
   const int gap = 4;
   cv::Mat pair(before.rows, before.cols * 2 + gap, CV_8UC3, cv::Scalar::all(255));
   colourMap(before, 0.0, hi).copyTo(pair(cv::Rect(0, 0, before.cols, before.rows)));
   colourMap(after, 0.0, hi).copyTo(pair(cv::Rect(before.cols + gap, 0, after.cols, after.rows)));
-  return withColourBar(pair, 0.0, hi, "disparity px: input | corrected (black = unknown)");
+  return withColourBar(pair, 0.0, hi, unit + ": input | corrected (black = unknown)");
 }
 
 cv::Mat facetKindPicture(const cv::Mat& image, const depth::PlaneFitResult& r) {

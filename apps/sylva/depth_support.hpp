@@ -71,9 +71,11 @@ cv::Mat nonOccludedMask(const std::string& mask, const std::string& occluded, cv
 
 // Pictures: viridis disparity with a colour bar over [0, max]; the facet kinds over the image
 // (textured green, uniform blue, rejected red, facet borders dark).
-cv::Mat disparityPicture(const cv::Mat& disparity, double maxDisparity);
+// `unit` names the mapped quantity on the colour bar ("disparity px", "inverse depth").
+cv::Mat disparityPicture(const cv::Mat& disparity, double maxDisparity, const std::string& unit = "disparity px");
 // Before | after: the input and the corrected disparity side by side on one colour scale.
-cv::Mat beforeAfterPicture(const cv::Mat& before, const cv::Mat& after, double maxDisparity);
+cv::Mat beforeAfterPicture(const cv::Mat& before, const cv::Mat& after, double maxDisparity,
+                           const std::string& unit = "disparity px");
 cv::Mat facetKindPicture(const cv::Mat& image, const depth::PlaneFitResult& r);
 
 }  // namespace sylva::cli

@@ -69,6 +69,45 @@ TEST_F(DepthCli, CorrectsAGivenDisparityWithItsInvalidValue) {
   EXPECT_TRUE(depthNothingWritten(dir() / "t2"));
 }
 
+TEST_F(DepthCli, CorrectsADepthMapAsInverseDepth) {
+  SYLVA_REQUIRE_DATA("middlebury-cones");
+  // Cones' truth as a metric depth map Z = fB / d (fB = 3740 px x 0.16 m, made up), a third removed.
+  const cv::Mat d = cv::imread(depthDataFile(kCones + "disp_left.tif"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(d.type(), CV_32FC1);
+  cv::Mat z(d.size(), CV_32FC1, cv::Scalar(0.0f));
+  int known = 0;
+  for (int y = 0; y < d.rows; ++y)
+    for (int x = 0; x < d.cols; ++x)
+      if (d.at<float>(y, x) > 0 && (x + 2 * y) % 3 != 0) z.at<float>(y, x) = 598.4f / d.at<float>(y, x), ++known;
+  ASSERT_TRUE(cv::imwrite(path("depth_in.tiff"), z));
+  const CliResult r = run({"depth", "correct", "--image", depthDataFile(kCones + "left_rgb.tif"), "--depth",
+                           path("depth_in.tiff"), "--out", path("z"), "-q"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const cv::Mat out = cv::imread(path("z/depth.tiff"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(out.type(), CV_32FC1);
+  EXPECT_TRUE(fs::exists(dir() / "z" / "raw_depth.tiff"));
+  // Holes filled, and the filled depths are metric depths of the scene (Cones: about 10..120 m
+  // for this made-up fB): within 5 % of the truth on most of the removed pixels.
+  int filled = 0, close = 0;
+  for (int y = 0; y < d.rows; ++y)
+    for (int x = 0; x < d.cols; ++x) {
+      if (!(d.at<float>(y, x) > 0) || (x + 2 * y) % 3 != 0) continue;
+      const float v = out.at<float>(y, x);
+      if (!std::isfinite(v)) continue;
+      ++filled;
+      const float truth = 598.4f / d.at<float>(y, x);
+      close += std::abs(v - truth) <= 0.05f * truth;
+    }
+  EXPECT_GT(filled, known / 3);
+  EXPECT_GT(close, 0.9 * filled);
+  EXPECT_GT(readJson(dir() / "z" / "report.json")["parameters"]["focalBaseline"].get<double>(), 0.0);
+  // --fb is for depth maps only.
+  EXPECT_EQ(run({"depth", "correct", "--image", depthDataFile(kCones + "left_rgb.tif"), "--disparity",
+                 path("depth_in.tiff"), "--fb", "500", "--out", path("z2")})
+                .code,
+            64);
+}
+
 TEST_F(DepthCli, BadInputGivesOneErrorLineAndWritesNothing) {
   SYLVA_REQUIRE_DATA("middlebury-cones");
   SYLVA_REQUIRE_DATA("middlebury-stereo");
