@@ -19,7 +19,7 @@
 namespace sylva::features {
 namespace {
 
-constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+constexpr float kReferenceNaN = std::numeric_limits<float>::quiet_NaN();
 
 // Features of the points idx[0..m) of `valid` coordinates: two-pass covariance, iterative solver.
 // Same conventions as eigenFeaturesFromCovariance (sign rule z, y, x; clamp at 0).
@@ -55,9 +55,9 @@ detail::PointStatus storeReference(EigenFeatureSet& out, std::size_t i, const Po
   f.linear = static_cast<float>(l[0] - l[1]);
   f.surface = static_cast<float>(l[1] - l[2]);
   const bool degenerate = !(l[0] > 0.0);
-  f.linearity = degenerate ? kNaN : static_cast<float>((l[0] - l[1]) / l[0]);
-  f.planarity = degenerate ? kNaN : static_cast<float>((l[1] - l[2]) / l[0]);
-  f.scattering = degenerate ? kNaN : static_cast<float>(l[2] / l[0]);
+  f.linearity = degenerate ? kReferenceNaN : static_cast<float>((l[0] - l[1]) / l[0]);
+  f.planarity = degenerate ? kReferenceNaN : static_cast<float>((l[1] - l[2]) / l[0]);
+  f.scattering = degenerate ? kReferenceNaN : static_cast<float>(l[2] / l[0]);
   f.normal = v.col(2).cast<float>();
   f.direction = v.col(0).cast<float>();
   f.verticality = static_cast<float>(1.0 - std::abs(v(2, 2)));

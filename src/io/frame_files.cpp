@@ -35,7 +35,7 @@ std::string readSmallText(const fs::path& path) {
   return buffer.str();
 }
 
-bool parseDouble(std::string_view token, double& out) {
+bool parseFrameNumber(std::string_view token, double& out) {
   const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), out);
   return ec == std::errc() && end == token.data() + token.size();
 }
@@ -50,13 +50,13 @@ void flattenYaml(const YAML::Node& node, const std::string& key, CalibrationTabl
     std::vector<double> values;
     for (const auto& v : node) {
       double d = 0;
-      if (!v.IsScalar() || !parseDouble(v.Scalar(), d)) return;  // not a numeric row: text only
+      if (!v.IsScalar() || !parseFrameNumber(v.Scalar(), d)) return;  // not a numeric row: text only
       values.push_back(d);
     }
     if (!values.empty()) table.values[key] = std::move(values);
   } else if (node.IsScalar()) {
     double d = 0;
-    if (parseDouble(node.Scalar(), d)) table.values[key] = {d};
+    if (parseFrameNumber(node.Scalar(), d)) table.values[key] = {d};
   }
 }
 
@@ -94,7 +94,7 @@ CalibrationTable readTextCalibration(const fs::path& path, const std::string& fo
     std::string token;
     while (tokens >> token) {
       double d = 0;
-      if (!parseDouble(token, d))
+      if (!parseFrameNumber(token, d))
         throw Error(path.string() + ":" + std::to_string(lineNo), "'" + token + "' is not a number");
       values.push_back(d);
     }
@@ -160,8 +160,8 @@ std::shared_ptr<const Ontology> readCsvOntology(const fs::path& path) {
     std::string id, name, r, g, b;
     double vid = 0, vr = 0, vg = 0, vb = 0;
     if (!std::getline(fields, id, ',') || !std::getline(fields, name, ',') || !std::getline(fields, r, ',') ||
-        !std::getline(fields, g, ',') || !std::getline(fields, b) || !parseDouble(id, vid) || !parseDouble(r, vr) ||
-        !parseDouble(g, vg) || !parseDouble(b, vb))
+        !std::getline(fields, g, ',') || !std::getline(fields, b) || !parseFrameNumber(id, vid) || !parseFrameNumber(r, vr) ||
+        !parseFrameNumber(g, vg) || !parseFrameNumber(b, vb))
       throw Error(path.string() + ":" + std::to_string(lineNo), "expected id,name,r,g,b");
     classes.push_back({static_cast<int>(vid), name,
                        cv::Vec3b(cv::saturate_cast<uchar>(vb), cv::saturate_cast<uchar>(vg), cv::saturate_cast<uchar>(vr))});
