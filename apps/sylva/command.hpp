@@ -59,5 +59,8 @@ CLI::App* trainGroup(CLI::App& app);
 void registerTrainSpreadingCommand(CLI::App& app, Context& ctx);
 void registerRelightCommand(CLI::App& app, Context& ctx);
 void registerProjectCommand(CLI::App& app, Context& ctx);  // `sylva project` (issue 14)
+void registerDepthCommand(CLI::App& app, Context& ctx);      // `sylva depth correct`
+void registerEvalDepthCommand(CLI::App& app, Context& ctx);  // after registerEvalCommand
+void registerBenchDepthCommand(CLI::App& app, Context& ctx);
 
 }  // namespace sylva::cli
