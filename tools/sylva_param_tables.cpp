@@ -3,17 +3,21 @@
 //
 //   build/bin/sylva_param_tables
 //
-// tests/terrain/param_docs_test.cpp checks that the docs hold exactly this text, so the table in
-// the docs, validate(), JSON, --set and help cannot drift apart.
+// tests/terrain/param_docs_test.cpp and tests/vegetation/spreading_params_test.cpp check that the
+// docs hold exactly this text, so the table in the docs, validate(), JSON, --set and help cannot
+// drift apart.
 #include <cstdio>
 
 #include "sylva/terrain/lalonde_classifier.hpp"
 #include "sylva/terrain/structure_classifier.hpp"
+#include "sylva/vegetation/spreading_detector.hpp"
 
 int main() {
   using namespace sylva::terrain;
   std::printf("Structure classifier (`StructureClassifierParams`, model documents' `features` = `structure.features`):\n\n%s\n",
               StructureClassifierParams::table().markdownTable("structure").c_str());
-  std::printf("Lalonde baseline (`LalondeParams`):\n\n%s", LalondeParams::table().markdownTable("lalonde").c_str());
+  std::printf("Lalonde baseline (`LalondeParams`):\n\n%s\n", LalondeParams::table().markdownTable("lalonde").c_str());
+  std::printf("Spreading detector (`SpreadingParams`, parameter files and `--set spreading.KEY=VALUE`):\n\n%s",
+              sylva::vegetation::SpreadingParams::table().markdownTable("spreading").c_str());
   return 0;
 }

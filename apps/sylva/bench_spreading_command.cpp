@@ -66,7 +66,8 @@ void runBenchSpreading(const BenchSpreadingOptions& o) {
   if (o.layout.empty()) throw Error("--layout", "required (known: " + knownLayouts() + ")");
   vegetation::SpreadingParams p;
   if (!o.params.empty()) p = vegetation::loadSpreadingParams(o.params, p);
-  vegetation::applyOverrides(p, o.sets);
+  applySetEntries(p, vegetation::SpreadingParams::table(), "spreading", o.sets);
+  p.validate();
   const std::vector<std::filesystem::path> files(o.inputs.begin(), o.inputs.end());
   MultispectralImage img = io::readImage(o.layout, files);
   if (!o.resize.empty()) img = resized(img, parseSize(o.resize, "--resize"));

@@ -109,6 +109,15 @@ void rethrowNamingOption(const Error& e) {
   throw e;
 }
 
+std::pair<std::string, std::string> splitSetEntry(const std::string& entry, const std::string& prefix) {
+  const std::size_t eq = entry.find('=');
+  if (eq == std::string::npos || eq == 0) throw Error("--set", "expected KEY=VALUE, got '" + entry + "'");
+  std::string key = entry.substr(0, eq);
+  if (key.size() > prefix.size() + 1 && key.compare(0, prefix.size(), prefix) == 0 && key[prefix.size()] == '.')
+    key.erase(0, prefix.size() + 1);
+  return {key, entry.substr(eq + 1)};
+}
+
 std::string inputId(const fs::path& firstFile) {
   std::string id = firstFile.stem().string();
   for (const char* suffix : {"_image", "_rgbn", "_rgb", "_nir", "_red"}) {

@@ -11,12 +11,14 @@
 #include <exception>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "command.hpp"
 #include "sylva/core/error.hpp"
+#include "sylva/core/param_table.hpp"
 #include "sylva/io/dataset.hpp"
 #include "sylva/spectral/indices.hpp"
 
@@ -38,6 +40,21 @@ void addIndexParamOptions(CLI::App& cmd, spectral::IndexParams& params);
 // A parameter struct's validate() names a field ("threshold", "indexParams.saviL"); the user typed
 // an option. Rethrows `e` with the option as subject when the field maps to one.
 [[noreturn]] void rethrowNamingOption(const Error& e);
+
+// `--set KEY=VALUE` — the one parser of parameter overrides, for every method with a parameter
+// table (core/param_table.hpp). Each entry is applied in order through `table`; KEY may carry the
+// method's prefix ("spreading.spreadScale" = "spreadScale"). An entry without '=' (or with an
+// empty key) throws Error("--set", "expected KEY=VALUE, ..."); an unknown key or a value that does
+// not parse throws the table's Error("<prefix>.<key>", ...). Does not validate.
+std::pair<std::string, std::string> splitSetEntry(const std::string& entry, const std::string& prefix);
+template <class P>
+void applySetEntries(P& params, const ParamTable<P>& table, const std::string& prefix,
+                     const std::vector<std::string>& entries) {
+  for (const std::string& entry : entries) {
+    const auto [key, value] = splitSetEntry(entry, prefix);
+    table.set(params, key, value, prefix);
+  }
+}
 
 // The id of an item given as files (`--input`): the first file's stem without a trailing role
 // suffix `_image`, `_rgb`, `_rgbn`, `_nir` or `_red` — the suffixes the datasets' files carry —

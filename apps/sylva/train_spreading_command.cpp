@@ -82,7 +82,8 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
   const bool fileOut = deprecatedFileOut(o.out, "train spreading", "params.json");
   if (!fileOut) prepareOutputFolder(o.out, o.rerun, "train spreading");
   const auto start = std::chrono::steady_clock::now();
-  vegetation::applyOverrides(p, o.sets);
+  applySetEntries(p, vegetation::SpreadingParams::table(), "spreading", o.sets);
+  p.validate();
   if (o.split != "all" && o.split != "even" && o.split != "odd")
     throw Error("--split", "must be all, even or odd, got '" + o.split + "'");
   const io::Dataset ds = io::openDataset(o.dataset);

@@ -54,15 +54,11 @@ void addSpreadingOptions(CLI::App& cmd, SpreadingOptions& o) {
 vegetation::SpreadingParams spreadingParams(const SpreadingOptions& o) {
   vegetation::SpreadingParams p;
   if (!o.paramsFile.empty()) p = vegetation::loadSpreadingParams(resolveParamsFile(o.paramsFile));  // names the file
-  for (const std::string& kv : o.sets) {
-    const auto eq = kv.find('=');
-    if (eq == std::string::npos || eq == 0)
-      throw Error("--set", "expected KEY=VALUE, got '" + kv + "'");
-    try {
-      p.applyOverride(kv.substr(0, eq), kv.substr(eq + 1));
-    } catch (const Error& e) {
-      throw Error("--set", e.what());
-    }
+  try {
+    applySetEntries(p, vegetation::SpreadingParams::table(), "spreading", o.sets);
+  } catch (const Error& e) {
+    if (e.subject() == "--set") throw;
+    throw Error("--set", e.what());
   }
   try {
     p.validate();

@@ -15,22 +15,26 @@
 namespace sylva::features {
 
 // ---- parameters ------------------------------------------------------------------------------
-void GaborBankParams::validate() const {
-  if (kernelSize < 3 || kernelSize % 2 == 0)
-    throw Error("gabor.kernelSize", "must be odd and >= 3, got " + std::to_string(kernelSize));
-  if (!(lambda > 0.0) || !std::isfinite(lambda))
-    throw Error("gabor.lambda", "must be a positive number");
-  if (!std::isfinite(psiDegrees)) throw Error("gabor.psiDegrees", "must be finite");
-  if (scales < 1 || scales > 16)
-    throw Error("gabor.scales", "must be in 1..16, got " + std::to_string(scales));
-  if (orientations < 2 || orientations > 64)
-    throw Error("gabor.orientations", "must be in 2..64, got " + std::to_string(orientations));
-  if (!(omega0 > 0.0) || !std::isfinite(omega0))
-    throw Error("gabor.omega0", "must be a positive number (cycles per pixel)");
-  if (omega(scales) >= 0.5)
-    throw Error("gabor.omega0", "highest scale " + std::to_string(omega(scales)) +
-                                    " cycles/pixel is not below Nyquist (0.5)");
+const ParamTable<GaborBankParams>& GaborBankParams::table() {
+  using P = GaborBankParams;
+  static const ParamTable<P> t =
+      ParamTable<P>()
+          .integer("kernelSize", &P::kernelSize, Bounds::atLeast(3), "kernel side (pixels, odd)")
+          .real("lambda", &P::lambda, Bounds::above(0), "envelope exp(-(x^2+y^2)/lambda^2) (pixels)")
+          .real("psiDegrees", &P::psiDegrees, Bounds::any(), "phase offset psi (degrees)")
+          .real("omega0", &P::omega0, Bounds::above(0), "base frequency (cycles/pixel)")
+          .integer("scales", &P::scales, Bounds::between(1, 16), "scales M of eq. 6.8")
+          .integer("orientations", &P::orientations, Bounds::between(2, 64), "orientations N of eq. 6.9")
+          .choice("scaleLaw", &P::scaleLaw, {{"linear", GaborScaleLaw::Linear}, {"geometric", GaborScaleLaw::Geometric}},
+                  "scale k's frequency: 2k omega0 (linear) or 2^k omega0 (geometric)")
+          .flag("zeroMean", &P::zeroMean, "subtract the envelope so each kernel sums to 0 (false = eq. 6.5 literally)")
+          .rule("kernelSize", [](const P& p) { return p.kernelSize % 2 == 1; }, "must be odd")
+          .rule("omega0", [](const P& p) { return p.omega(p.scales) < 0.5; },
+                "the highest scale must stay below Nyquist (0.5 cycles/pixel)");
+  return t;
 }
+
+void GaborBankParams::validate() const { table().validate(*this, "gabor"); }
 
 double GaborBankParams::omega(int k) const {
   return scaleLaw == GaborScaleLaw::Linear ? omega0 * 2.0 * k : omega0 * std::ldexp(1.0, k);

@@ -35,10 +35,15 @@ inline float turbulenceShift(const float* e, int n, int d) {
 
 }  // namespace
 
-void UnstructuredTextureParams::validate() const {
-  bank.validate();
-  if (!(t0 >= 0.0) || !std::isfinite(t0)) throw Error("texture.t0", "must be a number >= 0");
+const ParamTable<UnstructuredTextureParams>& UnstructuredTextureParams::table() {
+  using P = UnstructuredTextureParams;
+  static const ParamTable<P> t = ParamTable<P>()
+                                     .real("t0", &P::t0, Bounds::atLeast(0), "turbulence threshold T0 of eq. 6.15 (units of E)")
+                                     .nested("bank", &P::bank, GaborBankParams::table());
+  return t;
 }
+
+void UnstructuredTextureParams::validate() const { table().validate(*this, "texture"); }
 
 double turbulenceDistance(const float* e, int n, int theta, int xi) {
   if (n < 1 || theta < 0 || theta >= n || xi < 0 || xi >= n)

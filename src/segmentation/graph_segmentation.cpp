@@ -31,22 +31,6 @@ struct GridParams : ImageParams {
   bool wrapColumns = false;
 };
 
-void checkCommon(const std::string& prefix, double sigma, double k, int minSize, int connectivity,
-                 int pyramidLevels, double weightStep) {
-  if (!std::isfinite(sigma) || sigma < 0.0 || sigma > 50.0)
-    throw Error(prefix + ".sigma", "must be in [0, 50] pixels, got " + std::to_string(sigma));
-  if (!std::isfinite(k) || k < 0.0)
-    throw Error(prefix + ".k", "must be finite and >= 0, got " + std::to_string(k));
-  if (minSize < 0) throw Error(prefix + ".minSize", "must be >= 0, got " + std::to_string(minSize));
-  if (connectivity != 4 && connectivity != 8)
-    throw Error(prefix + ".connectivity", "must be 4 or 8, got " + std::to_string(connectivity));
-  if (pyramidLevels < 0 || pyramidLevels > 8)
-    throw Error(prefix + ".pyramidLevels", "must be in [0, 8], got " + std::to_string(pyramidLevels));
-  if (!std::isfinite(weightStep) || weightStep < 0.0)
-    throw Error(prefix + ".weightStep",
-                "must be finite and >= 0 (0 = automatic), got " + std::to_string(weightStep));
-}
-
 // Union-find with the paper's per-component threshold thr(C) = Int(C) + k/|C|, path halving and
 // union by size. The parent array that every find walks stays a compact 4-byte array; a root's
 // size and threshold sit together (one cache line for the test and the update). Measured faster
@@ -135,9 +119,22 @@ void GraphParams::validate() const {
     throw Error("segmentation.minSize", "must be >= 0, got " + std::to_string(minSize));
 }
 
-void ImageParams::validate() const {
-  checkCommon("segmentation", sigma, k, minSize, connectivity, pyramidLevels, weightStep);
+const ParamTable<ImageParams>& ImageParams::table() {
+  using P = ImageParams;
+  static const ParamTable<P> t =
+      ParamTable<P>()
+          .real("sigma", &P::sigma, Bounds::between(0, 50), "Gaussian pre-smoothing (pixels, 0 = none)")
+          .real("k", &P::k, Bounds::atLeast(0), "merge constant: tau(C) = k / size(C) (full-resolution pixels)")
+          .integer("minSize", &P::minSize, Bounds::atLeast(0), "smallest segment (full-resolution pixels)")
+          .integer("connectivity", &P::connectivity, Bounds::between(4, 8), "pixel neighbours: 4 or 8")
+          .integer("pyramidLevels", &P::pyramidLevels, Bounds::between(0, 8), "Gaussian pyramid levels (0 = full size)")
+          .real("weightStep", &P::weightStep, Bounds::atLeast(0),
+                "fixed-point step of the edge weight (0 = automatic k / (8 N))")
+          .rule("connectivity", [](const P& p) { return p.connectivity == 4 || p.connectivity == 8; }, "must be 4 or 8");
+  return t;
 }
+
+void ImageParams::validate() const { table().validate(*this, "segmentation"); }
 
 // ---- generic graphs ---------------------------------------------------------------------------
 

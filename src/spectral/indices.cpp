@@ -28,10 +28,6 @@ constexpr NamedIndex kIndexNames[] = {
     {IndexKind::Vari, "vari"},   {IndexKind::Gli, "gli"},
 };
 
-void requireFinite(double v, const char* field) {
-  if (!std::isfinite(v)) throw Error(field, "must be a finite number");
-}
-
 // value / sourceMax * fullScale, evaluated as (value * fullScale) / sourceMax in double: a 16-bit
 // value that is an exact multiple (v8 * 257) then maps back to exactly v8, so the MNDVI of a
 // 16-bit file equals that of its 8-bit version bit for bit.
@@ -68,23 +64,21 @@ inline Chroma chroma(float R, float G, float B) {
 
 }  // namespace
 
-void IndexParams::validate() const {
-  requireFinite(pviSoilAngleDeg, "index.pviSoilAngleDeg");
-  if (pviSoilAngleDeg < 0.0 || pviSoilAngleDeg > 90.0)
-    throw Error("index.pviSoilAngleDeg", "must lie in [0, 90] degrees, got " + std::to_string(pviSoilAngleDeg));
-  requireFinite(saviL, "index.saviL");
-  if (saviL < 0.0) throw Error("index.saviL", "must be >= 0, got " + std::to_string(saviL));
-  requireFinite(mndviEpsilon, "index.mndviEpsilon");
-  // The text asks for eps >= 1 (§3.2); any eps > 0 keeps ln(Red + eps) defined on non-negative
-  // input, so we allow it (docs/methods.md).
-  if (mndviEpsilon <= 0.0) throw Error("index.mndviEpsilon", "must be > 0, got " + std::to_string(mndviEpsilon));
-  requireFinite(mndviFullScale, "index.mndviFullScale");
-  if (mndviFullScale <= 0.0)
-    throw Error("index.mndviFullScale", "must be > 0, got " + std::to_string(mndviFullScale));
-  requireFinite(viNormTexpo, "index.viNormTexpo");
-  if (viNormTexpo < 0.0 || viNormTexpo > 1.0)
-    throw Error("index.viNormTexpo", "must lie in [0, 1] (normalised red), got " + std::to_string(viNormTexpo));
+const ParamTable<IndexParams>& IndexParams::table() {
+  using P = IndexParams;
+  // The text asks for mndviEpsilon >= 1 (§3.2); any eps > 0 keeps ln(Red + eps) defined on
+  // non-negative input, so we allow it (docs/methods.md).
+  static const ParamTable<P> t =
+      ParamTable<P>()
+          .real("pviSoilAngleDeg", &P::pviSoilAngleDeg, Bounds::between(0, 90), "soil line angle a of eq. 3.3 (degrees)")
+          .real("saviL", &P::saviL, Bounds::atLeast(0), "L of eq. 3.5")
+          .real("mndviEpsilon", &P::mndviEpsilon, Bounds::above(0), "eps of eq. 3.11 (digital numbers)")
+          .real("mndviFullScale", &P::mndviFullScale, Bounds::above(0), "MNDVI works on digital numbers in [0, this]")
+          .real("viNormTexpo", &P::viNormTexpo, Bounds::between(0, 1), "T_expo of §7.2.3 (normalised red)");
+  return t;
 }
+
+void IndexParams::validate() const { table().validate(*this, "index"); }
 
 std::string_view indexName(IndexKind kind) noexcept {
   for (const auto& e : kIndexNames)

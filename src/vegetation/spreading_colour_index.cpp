@@ -8,6 +8,18 @@
 #include "sylva/vegetation/spreading_exposure.hpp"
 
 namespace sylva::vegetation {
+
+const ParamTable<ColourIndexWeights>& ColourIndexWeights::table() {
+  using W = ColourIndexWeights;
+  static const ParamTable<W> t = ParamTable<W>()
+                                     .real("r", &W::r, Bounds::any(), "learned colour index: weight of r = R / S")
+                                     .real("g", &W::g, Bounds::any(), "learned colour index: weight of g = G / S")
+                                     .real("brightness", &W::brightness, Bounds::any(),
+                                           "learned colour index: weight of ln(S / S_med)")
+                                     .real("bias", &W::bias, Bounds::any(), "learned colour index: subtracted offset");
+  return t;
+}
+
 namespace {
 
 constexpr int kDims = 3;

@@ -17,7 +17,12 @@
 // - toJson(p): an object with one entry per field, nested tables as nested objects, choices as
 //   their names. readJson(p, j, prefix): fields present in j overwrite p's (absent ones keep p's
 //   values, so older documents read with today's defaults); unknown keys, wrong types and values
-//   that do not parse throw. It does not validate (call validate()).
+//   that do not parse throw. A dotted key ("segmentation.k": 100) is the same as the nested form
+//   ("segmentation": {"k": 100}), so flat documents read too. It does not validate (call validate()).
+// - toFlatJson(p): one entry per leaf field with its dotted key ({"segmentation.k": 100, ...}),
+//   the form of the spreading parameter files; readJson reads it back.
+// - only(keys): a copy of the table with just those top-level fields (and the rules keyed on them),
+//   for a Params struct that exposes a subset of a member struct's fields.
 // - set(p, "a.b", "text", prefix): one `--set` override, text parsed as the field's kind (reals:
 //   comma-separated); unknown keys throw and list the known ones. Does not validate.
 // - keys(), helpText(prefix) (one line per field: "key = default  range  doc") and
@@ -27,6 +32,7 @@
 // static), and implement validate() / toJson() / fromJson() / applyOverride() as one-line calls.
 #pragma once
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <functional>
@@ -229,9 +235,11 @@ class ParamTable {
     f.setNested = [member, t](P& p, std::string_view k, std::string_view text, const std::string& path) {
       return t->trySet(p.*member, k, text, path);
     };
-    nestedKeys_.push_back({std::move(key), [t](const std::string& prefix) {
+    // The enclosing struct's defaults of the member (spreading's superpixels are not
+    // segmentation's defaults), not Q{}.
+    nestedKeys_.push_back({std::move(key), [t, member](const std::string& prefix, const P& defaults) {
                              std::vector<ParamDoc> out;
-                             for (auto d : t->docs(Q{})) {
+                             for (auto d : t->docs(defaults.*member)) {
                                d.key = prefix + "." + d.key;
                                out.push_back(std::move(d));
                              }
@@ -269,6 +277,40 @@ class ParamTable {
     return j;
   }
 
+  nlohmann::json toFlatJson(const P& p) const {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& f : fields_) {
+      if (!f.setNested) {
+        j[f.key] = f.get(p);
+        continue;
+      }
+      // Nested tables give objects (their custom and list fields give arrays), so every object
+      // below a nested field is a table level.
+      const std::function<void(const std::string&, const nlohmann::json&)> flatten = [&](const std::string& key,
+                                                                                       const nlohmann::json& v) {
+        if (!v.is_object()) {
+          j[key] = v;
+          return;
+        }
+        for (const auto& [k, inner] : v.items()) flatten(key + "." + k, inner);
+      };
+      flatten(f.key, f.get(p));
+    }
+    return j;
+  }
+
+  ParamTable only(const std::vector<std::string>& keys) const {
+    const auto wanted = [&keys](const std::string& k) { return std::find(keys.begin(), keys.end(), k) != keys.end(); };
+    ParamTable out;
+    for (const auto& f : fields_)
+      if (wanted(f.key)) out.fields_.push_back(f);
+    for (const auto& r : rules_)
+      if (wanted(r.key)) out.rules_.push_back(r);
+    for (const auto& n : nestedKeys_)
+      if (wanted(n.first)) out.nestedKeys_.push_back(n);
+    return out;
+  }
+
   // `subject` names the document in errors about its shape; field errors name the field's path.
   void readJson(P& p, const nlohmann::json& j, const std::string& prefix) const {
     if (!j.is_object()) throw Error(prefix, "expected an object of parameters");
@@ -289,7 +331,7 @@ class ParamTable {
       if (f.setNested) {
         for (const auto& n : nestedKeys_)
           if (n.first == f.key)
-            for (auto d : n.second(f.key)) out.push_back(std::move(d));
+            for (auto d : n.second(f.key, defaults)) out.push_back(std::move(d));
         continue;
       }
       out.push_back({f.key, paramtext::display(f.get(defaults)), f.range, f.doc});
@@ -321,7 +363,14 @@ class ParamTable {
   void readJsonAt(P& p, const nlohmann::json& j, const std::string& prefix) const {
     for (const auto& [key, value] : j.items()) {
       const Field* f = find(key);
-      if (!f) throw Error(paramtext::joinPath(prefix, key), "unknown parameter");
+      if (!f) {
+        // "a.b": v reads as "a": {"b": v} when a is a nested table.
+        const std::size_t dot = key.find('.');
+        const Field* outer = dot == std::string::npos ? nullptr : find(key.substr(0, dot));
+        if (!outer || !outer->setNested) throw Error(paramtext::joinPath(prefix, key), "unknown parameter");
+        outer->read(p, nlohmann::json{{key.substr(dot + 1), value}}, paramtext::joinPath(prefix, key.substr(0, dot)));
+        continue;
+      }
       f->read(p, value, paramtext::joinPath(prefix, key));
     }
   }
@@ -354,7 +403,7 @@ class ParamTable {
   };
   std::vector<Field> fields_;
   std::vector<Rule> rules_;
-  std::vector<std::pair<std::string, std::function<std::vector<ParamDoc>(const std::string&)>>> nestedKeys_;
+  std::vector<std::pair<std::string, std::function<std::vector<ParamDoc>(const std::string&, const P&)>>> nestedKeys_;
 };
 
 }  // namespace sylva

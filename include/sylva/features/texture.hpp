@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "sylva/core/multispectral_image.hpp"
+#include "sylva/core/param_table.hpp"
 #include "sylva/core/segmentation.hpp"
 
 namespace sylva::features {
@@ -57,6 +58,7 @@ struct GaborBankParams {
   // literally.
   bool zeroMean = true;
   void validate() const;    // throws sylva::Error naming the field ("gabor.omega0", ...)
+  static const ParamTable<GaborBankParams>& table();  // core/param_table.hpp
 
   double omega(int k) const;           // k = 1..scales, cycles per pixel
   double orientationRadians(int n) const;  // n = 0..orientations-1
@@ -124,7 +126,8 @@ struct UnstructuredTextureParams {
   // docs/methods.md: T_d >= 0.15 needs a turbulent texture of roughly ±5 % full-scale amplitude
   // near a bank frequency, ~100x the T_d of 2-DN sensor noise.
   double t0 = 0.15;
-  void validate() const;
+  void validate() const;  // throws sylva::Error("texture.t0" | "texture.bank.<field>", ...)
+  static const ParamTable<UnstructuredTextureParams>& table();  // core/param_table.hpp
 };
 
 struct UnstructuredTexture {

@@ -56,6 +56,7 @@
 
 #include "sylva/core/band.hpp"
 #include "sylva/core/multispectral_image.hpp"
+#include "sylva/core/param_table.hpp"
 #include "sylva/core/segmentation.hpp"
 
 namespace sylva::segmentation {
@@ -83,6 +84,7 @@ struct ImageParams {
   int pyramidLevels = 0;    // 0 = segment at full size
   double weightStep = 0.0;  // fixed-point step of the edge weight; 0 = automatic k / (8 N)
   void validate() const;    // throws sylva::Error("segmentation.<field>", ...)
+  static const ParamTable<ImageParams>& table();  // core/param_table.hpp: ranges, JSON, --set, docs
 };
 
 // Organised lidar range images (rows = rings/beams, columns = azimuth steps). The fields of

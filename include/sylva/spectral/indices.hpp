@@ -37,6 +37,7 @@
 
 #include "sylva/core/band.hpp"
 #include "sylva/core/multispectral_image.hpp"
+#include "sylva/core/param_table.hpp"
 
 namespace sylva::spectral {
 
@@ -48,7 +49,8 @@ struct IndexParams {
   double mndviEpsilon = 1.0;      // eps of eq. 3.11
   double mndviFullScale = 255.0;  // MNDVI works on digital numbers in [0, mndviFullScale]
   double viNormTexpo = 0.3;       // T_expo of §7.2.3, on normalised red
-  void validate() const;          // throws sylva::Error naming the field
+  void validate() const;          // throws sylva::Error("index.<field>", ...)
+  static const ParamTable<IndexParams>& table();  // core/param_table.hpp
 };
 
 std::string_view indexName(IndexKind kind) noexcept;  // "ndvi", "mndvi", "vinorm", "exg", ...

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "sylva/core/multispectral_image.hpp"
+#include "sylva/core/param_table.hpp"
 #include "sylva/io/dataset.hpp"
 
 namespace sylva::vegetation {
@@ -25,6 +26,7 @@ struct SpreadingParams;
 
 struct ColourIndexWeights {
   double r = 0, g = 0, brightness = 0, bias = 0;
+  static const ParamTable<ColourIndexWeights>& table();  // core/param_table.hpp (finite numbers)
 };
 
 // L of the image (needs red, green, blue; CV_32FC1, NaN where S <= 0 or invalid).

@@ -168,7 +168,12 @@ struct SpreadingParams {
     return p;
   }();
 
-  // Throws sylva::Error("spreading.<field>", ...) naming the bad field.
+  // The one description of every field (key, range, default, doc): validate(), applyOverride(),
+  // JSON, help and the docs table come from it (core/param_table.hpp). Keys as below, nested
+  // structs dotted ("segmentation.k", "texture.bank.omega0", "indexParams.mndviEpsilon").
+  static const ParamTable<SpreadingParams>& table();
+  // Throws sylva::Error("spreading.<field>", ...) naming the bad field, e.g.
+  // "spreading.texture.bank.kernelSize".
   void validate() const;
   // `key` = a field name, optionally prefixed "spreading." ("tauUp", "segmentation.k",
   // "texture.t0", "seedSource", ...); value as text. Throws sylva::Error("spreading.<key>", ...)
@@ -177,11 +182,8 @@ struct SpreadingParams {
   static std::vector<std::string> overrideKeys();
 };
 
-// Each entry "key=value" (the CLI's repeated `--set spreading.key=value`), applied in order, then
-// validate(). Throws sylva::Error("--set", ...) for an entry without '='.
-void applyOverrides(SpreadingParams& params, const std::vector<std::string>& keyValues);
-
-// JSON: {"spreading": {field: value, ...}} or the bare object; unknown keys are errors.
+// JSON: {"spreading": {field: value, ...}} or the bare object, the flat form of the table
+// (dotted keys: {"segmentation.k": 100}; nested objects read too); unknown keys are errors.
 nlohmann::json toJson(const SpreadingParams& params);
 SpreadingParams spreadingParamsFromJson(const nlohmann::json& j, const SpreadingParams& base = {});
 // Reads a params file written by `sylva train spreading` (or by hand). Throws sylva::Error(path, ...).
