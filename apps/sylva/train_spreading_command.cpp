@@ -34,7 +34,8 @@
 #include "sylva/core/error.hpp"
 #include "sylva/io/atomic_write.hpp"
 #include "sylva/io/dataset.hpp"
-#include "sylva/vegetation/spreading_detector.hpp"
+#include "sylva/io/labelled_images.hpp"
+#include "sylva/vegetation/spreading_training.hpp"
 
 namespace sylva::cli {
 
@@ -94,6 +95,8 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
     if (!o.layout.empty()) item.layout = canonicalLayout(o.layout);
     items.push_back(std::move(item));
   }
+  // The learners take labelled images, never files: io adapts the dataset's items.
+  const LabelledImages samples = io::labelledImages(items);
   if (!ctx.quiet)
     std::fprintf(stderr, "train spreading: %zu item(s) of %s (split %s)\n", items.size(), ds.spec.c_str(),
                  o.split.c_str());
@@ -128,7 +131,7 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
   // The RGB-only colour index first: the weights' triples and the threshold grid are read on it.
   if (learnIndex) {
     announce("learning the RGB-only colour index (Fisher LDA of r, g, relative brightness) from " + std::to_string(items.size()) + " item(s)");
-    const vegetation::ColourIndexLearningResult r = vegetation::learnColourIndex(items);
+    const vegetation::ColourIndexLearningResult r = vegetation::learnColourIndex(samples);
     p.rgbColourIndex = true;
     p.colourIndex = r.weights;
     p.validate();
@@ -150,7 +153,7 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
     announce("learning w1, w2 (eq. 6.17) from the parent-rule triples of " + std::to_string(items.size()) + " item(s)");
     vegetation::WeightLearningOptions wl;
     wl.step = o.step;
-    const vegetation::WeightLearningResult r = vegetation::learnSpreadingWeights(items, p, wl);
+    const vegetation::WeightLearningResult r = vegetation::learnSpreadingWeights(samples, p, wl);
     p.w1 = r.w1;
     p.w2 = r.w2;
     p.validate();
@@ -181,7 +184,7 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
                                         : vegetation::ThresholdCriterion::BalancedRate;
     announce("threshold grid search (the whole detector per candidate and item, " + std::to_string(items.size()) +
              " item(s))");
-    const vegetation::ThresholdLearningResult r = vegetation::learnSpreadingThresholds(items, p, tl);
+    const vegetation::ThresholdLearningResult r = vegetation::learnSpreadingThresholds(samples, p, tl);
     const vegetation::ThresholdCandidate& b = r.best;
     vegetation::applyThresholds(p, b, r.rgbOnly);
     p.validate();

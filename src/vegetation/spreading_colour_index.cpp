@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "sylva/core/error.hpp"
+#include "sylva/vegetation/detail/spreading_graph.hpp"
 #include "sylva/vegetation/spreading_exposure.hpp"
 
 namespace sylva::vegetation {
@@ -23,10 +24,6 @@ const ParamTable<ColourIndexWeights>& ColourIndexWeights::table() {
 namespace {
 
 constexpr int kDims = 3;
-
-bool hasRgb(const MultispectralImage& img) {
-  return img.has(Band::Red) && img.has(Band::Green) && img.has(Band::Blue);
-}
 
 // (r, g, ln(S / S_med)) of one pixel; false when S <= 0.
 bool features(float red, float green, float blue, double logMedian, double f[kDims]) {
@@ -47,7 +44,7 @@ double logMedianSum(const MultispectralImage& img) {
 }  // namespace
 
 cv::Mat colourIndex(const MultispectralImage& image, const ColourIndexWeights& w) {
-  if (!hasRgb(image)) throw Error("image", "the colour index needs red, green and blue");
+  if (!detail::hasRgbBands(image)) throw Error("image", "the colour index needs red, green and blue");
   const double logMed = logMedianSum(image);
   cv::Mat out(image.size(), CV_32F);
   const cv::Mat& valid = image.validMask();
@@ -70,16 +67,19 @@ cv::Mat colourIndex(const MultispectralImage& image, const ColourIndexWeights& w
   return out;
 }
 
-ColourIndexLearningResult learnColourIndex(const std::vector<io::DatasetItem>& items, int stride) {
-  if (items.empty()) throw Error("dataset", "no items to learn the colour index from");
+ColourIndexLearningResult learnColourIndex(const LabelledImages& samples, int stride) {
+  if (samples.empty()) throw Error("dataset", "no items to learn the colour index from");
   if (stride < 1) throw Error("stride", "must be >= 1");
   // Sums per class for the means and the within-class scatter, in item order (deterministic).
   double n[2] = {0, 0}, sum[2][kDims] = {}, sq[2][kDims][kDims] = {};
-  for (const io::DatasetItem& item : items) {
-    if (item.truth.empty()) throw Error("dataset", "item " + item.id + " has no truth mask");
-    const MultispectralImage img = io::loadItemImage(item);
-    if (!hasRgb(img)) throw Error(item.id, "the colour index needs red, green and blue");
-    const cv::Mat truth = io::loadItemTruth(item, img.size());
+  for (std::size_t s = 0; s < samples.size(); ++s) {
+    const LabelledImage sample = samples.load(s);
+    if (sample.truth.empty()) throw Error("dataset", "item " + sample.id + " has no truth mask");
+    const MultispectralImage& img = sample.image;
+    if (!detail::hasRgbBands(img)) throw Error(sample.id, "the colour index needs red, green and blue");
+    const cv::Mat& truth = sample.truth;
+    if (truth.type() != CV_8UC1 || truth.size() != img.size())
+      throw Error(sample.id, "the truth mask must be 8-bit, one channel, of the image's size");
     const double logMed = logMedianSum(img);
     for (int y = 0; y < img.rows(); y += stride) {
       const float* r = img.band(Band::Red).ptr<float>(y);

@@ -10,8 +10,8 @@
 #include <utility>
 
 #include "sylva/core/error.hpp"
-#include "sylva/features/color.hpp"
 #include "sylva/spectral/threshold.hpp"
+#include "sylva/vegetation/detail/spreading_graph.hpp"
 #include "sylva/vegetation/spreading_exposure.hpp"
 
 namespace sylva::vegetation {
@@ -20,36 +20,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double msSince(Clock::time_point t) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
-}
-
-bool hasRgb(const MultispectralImage& img) {
-  return img.has(Band::Red) && img.has(Band::Green) && img.has(Band::Blue);
-}
-
-// Helmert contrasts of n planes: h_k = (Σ_{m<k} b_m − k·b_k) / √(k(k+1)), k = 1..n−1 — an
-// orthonormal basis of the plane orthogonal to (1, …, 1), so an equal shift of every plane leaves
-// every h_k unchanged (Property 4). For (R, G, B) these are −O1 and O2 of eq. 6.2. One plane: the
-// plane itself (no chromatic axis exists).
-std::vector<cv::Mat> helmert(const std::vector<cv::Mat>& planes) {
-  const int n = static_cast<int>(planes.size());
-  if (n == 1) return {planes[0].clone()};
-  std::vector<cv::Mat> out;
-  for (int k = 1; k < n; ++k) {
-    const float norm = static_cast<float>(1.0 / std::sqrt(static_cast<double>(k) * (k + 1)));
-    cv::Mat h(planes[0].size(), CV_32F);
-    for (int y = 0; y < h.rows; ++y) {
-      float* o = h.ptr<float>(y);
-      const float* bk = planes[static_cast<std::size_t>(k)].ptr<float>(y);
-      for (int x = 0; x < h.cols; ++x) o[x] = -static_cast<float>(k) * bk[x];
-      for (int m = 0; m < k; ++m) {
-        const float* bm = planes[static_cast<std::size_t>(m)].ptr<float>(y);
-        for (int x = 0; x < h.cols; ++x) o[x] += bm[x];
-      }
-      for (int x = 0; x < h.cols; ++x) o[x] *= norm;
-    }
-    out.push_back(std::move(h));
-  }
-  return out;
 }
 
 // Every pixel's value replaced by the mean of the finite values of its superpixel (NaN pixels
@@ -79,26 +49,6 @@ cv::Mat regionMean(const cv::Mat& values, const Segmentation& seg) {
   }
   return out;
 }
-
-}  // namespace
-
-std::vector<cv::Mat> spreadingChroma(const MultispectralImage& img, const SpreadingParams& p) {
-  ColourSpace cs = p.colourSpace;
-  if (cs == ColourSpace::Auto) cs = hasRgb(img) ? ColourSpace::Opponent : ColourSpace::VisibleAndNir;
-  if (cs == ColourSpace::Opponent) {
-    if (!hasRgb(img))
-      throw Error("spreading.colourSpace", "opponent colour (eq. 6.2) needs red, green and blue");
-    const features::OpponentImage o = features::opponentSpreading(img);
-    return {o.o1, o.o2};
-  }
-  std::vector<cv::Mat> planes;
-  for (Band b : {Band::Red, Band::Green, Band::Blue, Band::Nir})
-    if (img.has(b)) planes.push_back(img.normalised(b));
-  if (planes.empty()) throw Error("image", "has no bands");
-  return helmert(planes);
-}
-
-namespace {
 
 }  // namespace
 
@@ -133,159 +83,6 @@ Lighting checkLighting(const MultispectralImage& image, const SpreadingParams& p
   return (s > p.saturatedShare || d > p.darkShare) ? Lighting::Harsh : Lighting::Good;
 }
 
-// ---- graph ------------------------------------------------------------------------------------
-double SpreadingGraph::dissimilarity(int i, int j, const SpreadingParams& p) const {
-  double t = static_cast<double>(texture[static_cast<std::size_t>(i)]) -
-             static_cast<double>(texture[static_cast<std::size_t>(j)]);
-  if (p.textureSign == TextureSign::Absolute) t = std::abs(t);
-  const float* a = colour.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(dims);
-  const float* b = colour.data() + static_cast<std::size_t>(j) * static_cast<std::size_t>(dims);
-  double c2 = 0.0;
-  for (int k = 0; k < dims; ++k) {
-    const double d = static_cast<double>(a[k]) - static_cast<double>(b[k]);
-    c2 += d * d;
-  }
-  return p.w1 * t + p.w2 * p.colourScale * std::sqrt(c2);
-}
-
-SpreadingGraph buildSpreadingGraph(const SpreadingInputs& in, const SpreadingParams& p) {
-  SpreadingGraph g;
-  const cv::Mat& labels = in.superpixels.labels;
-  const int rows = labels.rows, cols = labels.cols;
-  g.dims = static_cast<int>(in.chroma.size());
-  const std::size_t dims = static_cast<std::size_t>(g.dims);
-  if (p.spreadUnit == SpreadUnit::Pixel) {
-    g.nodes = rows * cols;
-    g.colour.resize(static_cast<std::size_t>(g.nodes) * dims);
-    g.texture.resize(static_cast<std::size_t>(g.nodes));
-    for (int y = 0; y < rows; ++y) {
-      const int* l = labels.ptr<int>(y);
-      for (int x = 0; x < cols; ++x) {
-        const std::size_t n = static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(x);
-        for (std::size_t k = 0; k < dims; ++k) g.colour[n * dims + k] = in.chroma[k].ptr<float>(y)[x];
-        g.texture[n] = l[x] >= 0 ? in.regionTexture[static_cast<std::size_t>(l[x])] : 0.0f;
-      }
-    }
-    // CSR of the grid: pixels with label -1 (invalid) get no edges.
-    static const int dx8[8] = {-1, 0, 1, -1, 1, -1, 0, 1}, dy8[8] = {-1, -1, -1, 0, 0, 1, 1, 1};
-    static const int dx4[4] = {0, -1, 1, 0}, dy4[4] = {-1, 0, 0, 1};
-    const int nb = p.connectivity == 8 ? 8 : 4;
-    const int* dxs = nb == 8 ? dx8 : dx4;
-    const int* dys = nb == 8 ? dy8 : dy4;
-    g.offset.assign(static_cast<std::size_t>(g.nodes) + 1, 0);
-    g.adj.reserve(static_cast<std::size_t>(g.nodes) * static_cast<std::size_t>(nb));
-    for (int y = 0; y < rows; ++y) {
-      const int* l = labels.ptr<int>(y);
-      for (int x = 0; x < cols; ++x) {
-        const int n = y * cols + x;
-        if (l[x] >= 0) {
-          for (int k = 0; k < nb; ++k) {
-            const int yy = y + dys[k], xx = x + dxs[k];
-            if (yy < 0 || yy >= rows || xx < 0 || xx >= cols) continue;
-            if (labels.ptr<int>(yy)[xx] < 0) continue;
-            g.adj.push_back(yy * cols + xx);
-          }
-        }
-        g.offset[static_cast<std::size_t>(n) + 1] = static_cast<int>(g.adj.size());
-      }
-    }
-    return g;
-  }
-
-  // Superpixel graph: node = region, colour = region mean of the chromatic planes (double sums in
-  // raster order), adjacency = regions that touch through a 4- (or 8-) neighbour pixel pair.
-  const int count = in.superpixels.count;
-  g.nodes = count;
-  std::vector<double> sums(static_cast<std::size_t>(count) * dims, 0.0);
-  std::vector<std::size_t> npix(static_cast<std::size_t>(count), 0);
-  std::vector<std::uint64_t> pairs;
-  auto addPair = [&pairs](int a, int b) {
-    if (a > b) std::swap(a, b);
-    const std::uint64_t key = (static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b);
-    if (pairs.empty() || pairs.back() != key) pairs.push_back(key);
-  };
-  for (int y = 0; y < rows; ++y) {
-    const int* l = labels.ptr<int>(y);
-    const int* ln = y + 1 < rows ? labels.ptr<int>(y + 1) : nullptr;
-    for (int x = 0; x < cols; ++x) {
-      const int a = l[x];
-      if (a < 0) continue;
-      const std::size_t ai = static_cast<std::size_t>(a);
-      ++npix[ai];
-      for (std::size_t k = 0; k < dims; ++k) sums[ai * dims + k] += in.chroma[k].ptr<float>(y)[x];
-      if (x + 1 < cols && l[x + 1] >= 0 && l[x + 1] != a) addPair(a, l[x + 1]);
-      if (ln) {
-        if (ln[x] >= 0 && ln[x] != a) addPair(a, ln[x]);
-        if (p.connectivity == 8) {
-          if (x + 1 < cols && ln[x + 1] >= 0 && ln[x + 1] != a) addPair(a, ln[x + 1]);
-          if (x > 0 && ln[x - 1] >= 0 && ln[x - 1] != a) addPair(a, ln[x - 1]);
-        }
-      }
-    }
-  }
-  std::sort(pairs.begin(), pairs.end());
-  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
-  g.colour.resize(static_cast<std::size_t>(count) * dims);
-  for (std::size_t r = 0; r < static_cast<std::size_t>(count); ++r)
-    for (std::size_t k = 0; k < dims; ++k)
-      g.colour[r * dims + k] = npix[r] ? static_cast<float>(sums[r * dims + k] / static_cast<double>(npix[r])) : 0.0f;
-  g.texture.assign(in.regionTexture.begin(), in.regionTexture.end());
-  g.texture.resize(static_cast<std::size_t>(count), 0.0f);
-  std::vector<int> degree(static_cast<std::size_t>(count), 0);
-  for (std::uint64_t k : pairs) {
-    ++degree[static_cast<std::size_t>(k >> 32)];
-    ++degree[static_cast<std::size_t>(k & 0xffffffffu)];
-  }
-  g.offset.assign(static_cast<std::size_t>(count) + 1, 0);
-  for (std::size_t r = 0; r < static_cast<std::size_t>(count); ++r) g.offset[r + 1] = g.offset[r] + degree[r];
-  g.adj.resize(static_cast<std::size_t>(g.offset.back()));
-  std::vector<int> fill(g.offset.begin(), g.offset.end() - 1);
-  // Pairs are sorted by (a, b), so every node's list ends up in ascending neighbour order.
-  for (std::uint64_t k : pairs) {
-    const int a = static_cast<int>(k >> 32), b = static_cast<int>(k & 0xffffffffu);
-    g.adj[static_cast<std::size_t>(fill[static_cast<std::size_t>(a)]++)] = b;
-  }
-  for (std::uint64_t k : pairs) {
-    const int a = static_cast<int>(k >> 32), b = static_cast<int>(k & 0xffffffffu);
-    g.adj[static_cast<std::size_t>(fill[static_cast<std::size_t>(b)]++)] = a;
-  }
-  for (std::size_t r = 0; r < static_cast<std::size_t>(count); ++r)
-    std::sort(g.adj.begin() + g.offset[r], g.adj.begin() + g.offset[r + 1]);
-  return g;
-}
-
-// ---- steps 3–4 ----------------------------------------------------------------------------------
-std::vector<unsigned char> visionSpread(const SpreadingGraph& g, const std::vector<unsigned char>& tree,
-                                        const SpreadingParams& p, double spreadScale) {
-  if (static_cast<int>(tree.size()) != g.nodes) throw Error("tree", "size differs from the graph's node count");
-  std::vector<unsigned char> in(tree.size());
-  std::vector<int> queue;
-  queue.reserve(tree.size());
-  // D_ip of each node; NaN marks a root (no parent), whose D_ip = 1/ζ at the time it is visited.
-  std::vector<double> dParent(tree.size(), std::numeric_limits<double>::quiet_NaN());
-  for (std::size_t n = 0; n < tree.size(); ++n) {
-    in[n] = tree[n] ? 1 : 0;
-    if (in[n]) queue.push_back(static_cast<int>(n));
-  }
-  double zeta = static_cast<double>(queue.size());
-  for (std::size_t head = 0; head < queue.size(); ++head) {
-    const int i = queue[head];
-    const double di = std::isnan(dParent[static_cast<std::size_t>(i)]) ? 1.0 / zeta : dParent[static_cast<std::size_t>(i)];
-    for (int e = g.offset[static_cast<std::size_t>(i)]; e < g.offset[static_cast<std::size_t>(i) + 1]; ++e) {
-      const int j = g.adj[static_cast<std::size_t>(e)];
-      if (in[static_cast<std::size_t>(j)]) continue;
-      const double dij = g.dissimilarity(i, j, p);
-      if (dij <= di) {
-        in[static_cast<std::size_t>(j)] = 1;
-        dParent[static_cast<std::size_t>(j)] = dij + spreadScale / zeta;
-        zeta += 1.0;
-        queue.push_back(j);
-      }
-    }
-  }
-  return in;
-}
-
 // ---- detector -----------------------------------------------------------------------------------
 SpreadingDetector::SpreadingDetector(SpreadingParams params) : params_(std::move(params)) { params_.validate(); }
 
@@ -302,7 +99,7 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, Spr
   SeedSource src = p.seedSource;
   if (src == SeedSource::Auto)
     src = (source.has(Band::Red) && source.has(Band::Nir)) ? SeedSource::NdviMndvi : SeedSource::RgbIndex;
-  if (src == SeedSource::RgbIndex && !hasRgb(source))
+  if (src == SeedSource::RgbIndex && !detail::hasRgbBands(source))
     throw Error("image", "the spreading detector needs red + nir, or red + green + blue for the RGB-only mode");
   const ExposureNormalised exposure = normaliseExposure(source, p, src == SeedSource::RgbIndex);
   const MultispectralImage& image = exposure.image;
@@ -327,7 +124,7 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, Spr
     if (!in.seedIndex2.empty()) in.seedIndex2.setTo(nan, in.undecided);
   }
   in.lighting = checkLighting(image, p);
-  in.chroma = spreadingChroma(image, p);
+  in.chroma = detail::spreadingChroma(image, p);
   t.seeds += msSince(t0);
 
   // Step 2: superpixels of the colour bands and the Gabor bank, which does not depend on the
@@ -335,12 +132,12 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, Spr
   // task's arithmetic is the same either way, so the results do not depend on the thread count).
   // Then the region part of the texture (T_d against each superpixel's orientation, T_R).
   std::vector<Band> segBands;
-  if (hasRgb(image))
+  if (detail::hasRgbBands(image))
     segBands = {Band::Red, Band::Green, Band::Blue};
   else
     segBands = image.bands();
   TextureBand tb = p.textureBand;
-  if (tb == TextureBand::Auto) tb = hasRgb(image) || !image.has(Band::Nir) ? TextureBand::VisibleGrey : TextureBand::Nir;
+  if (tb == TextureBand::Auto) tb = detail::hasRgbBands(image) || !image.has(Band::Nir) ? TextureBand::VisibleGrey : TextureBand::Nir;
   if (tb == TextureBand::Nir && !image.has(Band::Nir))
     throw Error("spreading.textureBand", "nir texture needs the nir band, which the image lacks");
   const cv::Mat gray = tb == TextureBand::Nir ? features::textureGray(image, Band::Nir) : features::textureGray(image);
@@ -397,52 +194,58 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, Spr
   return in;
 }
 
-SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTimings* ms) const {
-  const SpreadingParams& p = params_;
-  SpreadingResult r;
-  SpreadingTimings local;
-  SpreadingTimings& t = ms ? *ms : local;
-  r.rgbOnly = in.rgbOnly;
-  r.lighting = in.lighting;
-  r.exposureGain = in.exposureGain;
-  r.undecidedPixels = in.undecided.empty() ? 0 : cv::countNonZero(in.undecided);
-  r.superpixels = in.superpixels;
-  r.textureConfidence = in.textureConfidence;
-  r.spreadScaleUsed = (p.autoSpreadScale && in.lighting == Lighting::Harsh) ? p.spreadScaleHarsh : p.spreadScale;
-  const cv::Mat& labels = in.superpixels.labels;
-  const bool pixelUnit = p.spreadUnit == SpreadUnit::Pixel;
-  const int rows = labels.rows, cols = labels.cols;
-  const std::size_t npix = static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols);
-  const int rounds = p.maxIterations;
+// ---- steps 3–7 in stages -------------------------------------------------------------------------
+namespace {
 
-  // Step 5's thresholds of every round, τ_k = (τ_{k−1} + τ_low)/2 (k = 1..rounds), and for every
-  // pixel the first round whose SRbS holds it (0 = seed, rounds + 1 = never). Both sequences only
-  // decrease, so SRbS_k = {enter <= k} and every round's SRbS test is one comparison.
-  auto t0 = Clock::now();
-  std::vector<float> tauK(static_cast<std::size_t>(rounds) + 1), etaK(static_cast<std::size_t>(rounds) + 1);
-  {
-    double tau = in.tUp, eta = in.eUp;
-    tauK[0] = static_cast<float>(tau);
-    etaK[0] = static_cast<float>(eta);
-    for (int k = 1; k <= rounds; ++k) {
-      tau = 0.5 * (tau + in.tLow);
-      eta = 0.5 * (eta + in.eLow);
-      tauK[static_cast<std::size_t>(k)] = static_cast<float>(tau);
-      etaK[static_cast<std::size_t>(k)] = static_cast<float>(eta);
-    }
+// Step 5's thresholds of every round, τ_k = (τ_{k−1} + τ_low)/2 (k = 1..rounds; k = 0: the seed
+// thresholds), as the floats the comparisons use.
+struct ThresholdSchedule {
+  std::vector<float> tau, eta;
+};
+ThresholdSchedule thresholdSchedule(const SpreadingInputs& in, int rounds) {
+  ThresholdSchedule s{std::vector<float>(static_cast<std::size_t>(rounds) + 1),
+                      std::vector<float>(static_cast<std::size_t>(rounds) + 1)};
+  double tau = in.tUp, eta = in.eUp;
+  s.tau[0] = static_cast<float>(tau);
+  s.eta[0] = static_cast<float>(eta);
+  for (int k = 1; k <= rounds; ++k) {
+    tau = 0.5 * (tau + in.tLow);
+    eta = 0.5 * (eta + in.eLow);
+    s.tau[static_cast<std::size_t>(k)] = static_cast<float>(tau);
+    s.eta[static_cast<std::size_t>(k)] = static_cast<float>(eta);
   }
+  return s;
+}
+
+// τ of the last round in double (the schedule holds the float the comparisons used).
+double finalTau(const SpreadingInputs& in, int iterations) {
+  double tau = in.tUp;
+  for (int k = 0; k < iterations; ++k) tau = 0.5 * (tau + in.tLow);
+  return tau;
+}
+
+// For every pixel the first round whose SRbS holds it (0 = seed, rounds + 1 = never). Both
+// threshold sequences only decrease, so SRbS_k = {enter <= k} and every round's SRbS test is one
+// comparison. Spectrally undecided (clipped) pixels enter at round 1 when they follow the vision
+// step, else never.
+struct EntryRounds {
+  std::vector<std::uint16_t> enter;  // per pixel, raster order
+  std::vector<std::size_t> count;    // pixels per entry round 0..rounds + 1
+};
+EntryRounds entryRounds(const SpreadingInputs& in, const ThresholdSchedule& s, int rounds, bool clippedFollowVision) {
+  const int rows = in.seedIndex.rows, cols = in.seedIndex.cols;
+  EntryRounds e{std::vector<std::uint16_t>(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols)),
+                std::vector<std::size_t>(static_cast<std::size_t>(rounds) + 2, 0)};
   const bool two = !in.seedIndex2.empty();
-  std::vector<std::uint16_t> enter(npix);
-  std::vector<std::size_t> enterCount(static_cast<std::size_t>(rounds) + 2, 0);
   for (int y = 0; y < rows; ++y) {
     const float* a = in.seedIndex.ptr<float>(y);
     const float* b = two ? in.seedIndex2.ptr<float>(y) : nullptr;
     const unsigned char* und = in.undecided.empty() ? nullptr : in.undecided.ptr<unsigned char>(y);
-    std::uint16_t* e = enter.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(cols);
+    std::uint16_t* out = e.enter.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(cols);
     for (int x = 0; x < cols; ++x) {
       const float va = a[x], vb = b ? b[x] : 0.0f;
       auto passes = [&](int k) {
-        return va >= tauK[static_cast<std::size_t>(k)] && (!b || vb >= etaK[static_cast<std::size_t>(k)]);
+        return va >= s.tau[static_cast<std::size_t>(k)] && (!b || vb >= s.eta[static_cast<std::size_t>(k)]);
       };
       int k = rounds + 1;
       if (passes(rounds)) {  // binary search for the first passing round (monotone in k)
@@ -453,122 +256,135 @@ SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTi
         }
         k = lo;
       }
-      if (und && und[x]) k = p.clippedFollowVision ? 1 : rounds + 1;
-      e[x] = static_cast<std::uint16_t>(k);
-      ++enterCount[static_cast<std::size_t>(k)];
+      if (und && und[x]) k = clippedFollowVision ? 1 : rounds + 1;
+      out[x] = static_cast<std::uint16_t>(k);
+      ++e.count[static_cast<std::size_t>(k)];
     }
   }
-  r.seedMask.create(labels.size(), CV_8U);
-  std::vector<unsigned char> inVegPix(npix, 0);
-  // Round at which each pixel joined sVeg (0 = seed); rounds + 1 = never. Gives the score map.
-  std::vector<std::uint16_t> joined(npix, static_cast<std::uint16_t>(rounds + 1));
-  std::size_t vegCount = 0;
-  for (int y = 0; y < rows; ++y) {
-    unsigned char* o = r.seedMask.ptr<unsigned char>(y);
-    const std::uint16_t* e = enter.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(cols);
-    unsigned char* v = inVegPix.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(cols);
-    for (int x = 0; x < cols; ++x) {
-      o[x] = e[x] == 0 ? 255 : 0;
-      v[x] = e[x] == 0;
-      vegCount += e[x] == 0;
-      if (e[x] == 0) joined[static_cast<std::size_t>(y) * static_cast<std::size_t>(cols) + static_cast<std::size_t>(x)] = 0;
-    }
-  }
-  t.seeds += msSince(t0);
+  return e;
+}
 
-  // The graph and, per node, its pixels (CSR by node id, raster order) and its sVeg count.
-  t0 = Clock::now();
-  const SpreadingGraph g = buildSpreadingGraph(in, p);
-  std::vector<int> pixStart, pixList;
-  std::vector<std::size_t> nodeVeg(static_cast<std::size_t>(g.nodes), 0);
-  if (!pixelUnit) {
-    pixStart.assign(static_cast<std::size_t>(g.nodes) + 1, 0);
-    for (int y = 0; y < rows; ++y) {
-      const int* l = labels.ptr<int>(y);
-      for (int x = 0; x < cols; ++x)
-        if (l[x] >= 0) ++pixStart[static_cast<std::size_t>(l[x]) + 1];
+// sVeg as it grows: membership per pixel, the round each pixel joined (0 = seed, rounds + 1 =
+// never; gives the score map) and its size.
+struct VegetationSet {
+  std::vector<unsigned char> member;
+  std::vector<std::uint16_t> joined;
+  std::size_t count = 0;
+};
+// Step 1: sVeg = SEEDS = {enter == 0}; also writes the seed mask.
+VegetationSet seedSet(const EntryRounds& e, int rounds, cv::Size size, cv::Mat& seedMask) {
+  const std::size_t npix = e.enter.size(), cols = static_cast<std::size_t>(size.width);
+  VegetationSet v{std::vector<unsigned char>(npix, 0), std::vector<std::uint16_t>(npix, static_cast<std::uint16_t>(rounds + 1)), 0};
+  seedMask.create(size, CV_8U);
+  for (int y = 0; y < size.height; ++y) {
+    unsigned char* o = seedMask.ptr<unsigned char>(y);
+    const std::size_t row = static_cast<std::size_t>(y) * cols;
+    for (std::size_t x = 0; x < cols; ++x) {
+      const bool seed = e.enter[row + x] == 0;
+      o[x] = seed ? 255 : 0;
+      v.member[row + x] = seed;
+      v.count += seed;
+      if (seed) v.joined[row + x] = 0;
     }
-    for (std::size_t n = 0; n < static_cast<std::size_t>(g.nodes); ++n) pixStart[n + 1] += pixStart[n];
-    pixList.resize(static_cast<std::size_t>(pixStart.back()));
-    std::vector<int> fill(pixStart.begin(), pixStart.end() - 1);
-    for (int y = 0; y < rows; ++y) {
-      const int* l = labels.ptr<int>(y);
-      for (int x = 0; x < cols; ++x) {
-        if (l[x] < 0) continue;
-        const int pix = y * cols + x;
-        pixList[static_cast<std::size_t>(fill[static_cast<std::size_t>(l[x])]++)] = pix;
-        nodeVeg[static_cast<std::size_t>(l[x])] += inVegPix[static_cast<std::size_t>(pix)];
-      }
-    }
-  } else {
-    for (std::size_t n = 0; n < npix; ++n) nodeVeg[n] = inVegPix[n];
   }
-  t.visionSpreading += msSince(t0);
+  return v;
+}
 
-  auto nodeOf = [&](std::size_t pix) {
+// The pixels of every spreading-graph node (CSR by node id, raster order; in pixel units node =
+// pixel) and each node's count of sVeg pixels.
+struct NodePixels {
+  bool pixelUnit = false;
+  cv::Mat labels;
+  std::vector<int> start, list;
+  std::vector<std::size_t> veg;
+
+  double size(std::size_t n) const { return pixelUnit ? 1.0 : static_cast<double>(start[n + 1] - start[n]); }
+  int nodeOf(std::size_t pix) const {
     if (pixelUnit) return static_cast<int>(pix);
-    const std::size_t c = static_cast<std::size_t>(cols);
+    const std::size_t c = static_cast<std::size_t>(labels.cols);
     return labels.ptr<int>(static_cast<int>(pix / c))[pix % c];
-  };
-  std::vector<unsigned char> vbs;
-  std::size_t srbsCount = enterCount[0];  // |SRbS_k|, cumulative
-  for (int it = 1; it <= rounds; ++it) {
-    // Steps 3–4: tree nodes from sVeg, vision-based spreading.
-    t0 = Clock::now();
-    std::vector<unsigned char> tree(static_cast<std::size_t>(g.nodes), 0);
-    for (std::size_t n = 0; n < tree.size(); ++n) {
-      const double size = pixelUnit ? 1.0 : static_cast<double>(pixStart[n + 1] - pixStart[n]);
-      tree[n] = nodeVeg[n] > 0 && static_cast<double>(nodeVeg[n]) >= p.treeShare * size;
+  }
+  template <class F>
+  void forEachPixel(std::size_t n, F&& f) const {
+    if (pixelUnit) {
+      f(n);
+      return;
     }
-    vbs = visionSpread(g, tree, p, r.spreadScaleUsed);
-    t.visionSpreading += msSince(t0);
+    for (int k = start[n]; k < start[n + 1]; ++k) f(static_cast<std::size_t>(list[static_cast<std::size_t>(k)]));
+  }
+};
+NodePixels nodePixels(const cv::Mat& labels, int nodes, bool pixelUnit, const std::vector<unsigned char>& member) {
+  NodePixels np;
+  np.pixelUnit = pixelUnit;
+  np.labels = labels;
+  np.veg.assign(static_cast<std::size_t>(nodes), 0);
+  if (pixelUnit) {
+    for (std::size_t n = 0; n < member.size(); ++n) np.veg[n] = member[n];
+    return np;
+  }
+  const int rows = labels.rows, cols = labels.cols;
+  np.start.assign(static_cast<std::size_t>(nodes) + 1, 0);
+  for (int y = 0; y < rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    for (int x = 0; x < cols; ++x)
+      if (l[x] >= 0) ++np.start[static_cast<std::size_t>(l[x]) + 1];
+  }
+  for (std::size_t n = 0; n < static_cast<std::size_t>(nodes); ++n) np.start[n + 1] += np.start[n];
+  np.list.resize(static_cast<std::size_t>(np.start.back()));
+  std::vector<int> fill(np.start.begin(), np.start.end() - 1);
+  for (int y = 0; y < rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    for (int x = 0; x < cols; ++x) {
+      if (l[x] < 0) continue;
+      const int pix = y * cols + x;
+      np.list[static_cast<std::size_t>(fill[static_cast<std::size_t>(l[x])]++)] = pix;
+      np.veg[static_cast<std::size_t>(l[x])] += member[static_cast<std::size_t>(pix)];
+    }
+  }
+  return np;
+}
 
-    // Steps 5–7 on the pixels of the VbS nodes: added = VbS ∩ SRbS_it outside sVeg. sVeg ⊂ SRbS
-    // always (seeds pass every round's thresholds, added pixels passed an earlier, stricter one),
-    // so |SRbS \ sVeg| = |SRbS| − |sVeg|.
-    t0 = Clock::now();
-    srbsCount += enterCount[static_cast<std::size_t>(it)];
-    std::size_t vbsOut = 0, vbsSrbsOut = 0;
-    std::vector<std::size_t> addedPix;
-    auto visit = [&](std::size_t pix) {
-      if (inVegPix[pix]) return;
+// Step 3: a node is a tree node when it holds an sVeg pixel and at least treeShare of its pixels are.
+std::vector<unsigned char> treeNodes(const NodePixels& np, double treeShare) {
+  std::vector<unsigned char> tree(np.veg.size(), 0);
+  for (std::size_t n = 0; n < tree.size(); ++n)
+    tree[n] = np.veg[n] > 0 && static_cast<double>(np.veg[n]) >= treeShare * np.size(n);
+  return tree;
+}
+
+// Steps 5–7 of round `it` on the pixels of the VbS nodes: added = VbS ∩ SRbS_it outside sVeg join
+// sVeg. sVeg ⊂ SRbS always (seeds pass every round's thresholds, added pixels passed an earlier,
+// stricter one), so |SRbS \ sVeg| = |SRbS| − |sVeg|. Returns the step-7 ratio
+// |added| / |(VbS ∪ SRbS) \ sVeg|.
+double admitRound(const std::vector<unsigned char>& vbs, const EntryRounds& e, int it, std::size_t srbsCount,
+                  NodePixels& np, VegetationSet& veg) {
+  std::size_t vbsOut = 0, vbsSrbsOut = 0;
+  std::vector<std::size_t> added;
+  for (std::size_t n = 0; n < vbs.size(); ++n) {
+    if (!vbs[n]) continue;
+    np.forEachPixel(n, [&](std::size_t pix) {
+      if (veg.member[pix]) return;
       ++vbsOut;
-      if (enter[pix] <= it) {
+      if (e.enter[pix] <= it) {
         ++vbsSrbsOut;
-        addedPix.push_back(pix);
+        added.push_back(pix);
       }
-    };
-    for (std::size_t n = 0; n < vbs.size(); ++n) {
-      if (!vbs[n]) continue;
-      if (pixelUnit) {
-        visit(n);
-      } else {
-        for (int k = pixStart[n]; k < pixStart[n + 1]; ++k) visit(static_cast<std::size_t>(pixList[static_cast<std::size_t>(k)]));
-      }
-    }
-    const std::size_t candidates = vbsOut + (srbsCount - vegCount) - vbsSrbsOut;
-    for (std::size_t pix : addedPix) {
-      inVegPix[pix] = 1;
-      joined[pix] = static_cast<std::uint16_t>(it);
-      ++nodeVeg[static_cast<std::size_t>(nodeOf(pix))];
-    }
-    vegCount += addedPix.size();
-    t.spectralSpreading += msSince(t0);
-    r.iterations = it;
-    r.etaFinal = two ? static_cast<double>(etaK[static_cast<std::size_t>(it)]) : std::numeric_limits<double>::quiet_NaN();
-    const double ratio = candidates ? static_cast<double>(addedPix.size()) / static_cast<double>(candidates) : 0.0;
-    r.addedRatio.push_back(ratio);
-    if (ratio <= p.tolerance) break;
+    });
   }
-  // τ of the last round in double (tauK holds the float the comparisons used).
-  {
-    double tau = in.tUp;
-    for (int k = 0; k < r.iterations; ++k) tau = 0.5 * (tau + in.tLow);
-    r.tauFinal = tau;
+  const std::size_t candidates = vbsOut + (srbsCount - veg.count) - vbsSrbsOut;
+  for (std::size_t pix : added) {
+    veg.member[pix] = 1;
+    veg.joined[pix] = static_cast<std::uint16_t>(it);
+    ++np.veg[static_cast<std::size_t>(np.nodeOf(pix))];
   }
+  veg.count += added.size();
+  return candidates ? static_cast<double>(added.size()) / static_cast<double>(candidates) : 0.0;
+}
 
-  // Output masks of the last round.
-  t0 = Clock::now();
+// The output maps of the last round: mask, VbS, SRbS and the score 2^-k of the joining round.
+void writeMasks(const cv::Mat& labels, const VegetationSet& veg, const EntryRounds& e,
+                const std::vector<unsigned char>& vbs, bool pixelUnit, int rounds, SpreadingResult& r) {
+  const int rows = labels.rows, cols = labels.cols;
   r.mask.create(labels.size(), CV_8U);
   r.visionMask.create(labels.size(), CV_8U);
   r.spectralMask.create(labels.size(), CV_8U);
@@ -584,13 +400,65 @@ SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTi
     const std::size_t row = static_cast<std::size_t>(y) * static_cast<std::size_t>(cols);
     for (int x = 0; x < cols; ++x) {
       const std::size_t pix = row + static_cast<std::size_t>(x);
-      m[x] = inVegPix[pix] ? 255 : 0;
-      sc[x] = roundScore[joined[pix]];
+      m[x] = veg.member[pix] ? 255 : 0;
+      sc[x] = roundScore[veg.joined[pix]];
       const std::size_t n = pixelUnit ? pix : static_cast<std::size_t>(l[x]);
       v[x] = (l[x] >= 0 && vbs[n]) ? 255 : 0;
-      s[x] = enter[pix] <= r.iterations ? 255 : 0;
+      s[x] = e.enter[pix] <= r.iterations ? 255 : 0;
     }
   }
+}
+
+}  // namespace
+
+SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTimings* ms) const {
+  const SpreadingParams& p = params_;
+  SpreadingResult r;
+  SpreadingTimings local;
+  SpreadingTimings& t = ms ? *ms : local;
+  r.rgbOnly = in.rgbOnly;
+  r.lighting = in.lighting;
+  r.exposureGain = in.exposureGain;
+  r.undecidedPixels = in.undecided.empty() ? 0 : cv::countNonZero(in.undecided);
+  r.superpixels = in.superpixels;
+  r.textureConfidence = in.textureConfidence;
+  r.spreadScaleUsed = (p.autoSpreadScale && in.lighting == Lighting::Harsh) ? p.spreadScaleHarsh : p.spreadScale;
+  const cv::Mat& labels = in.superpixels.labels;
+  const bool pixelUnit = p.spreadUnit == SpreadUnit::Pixel;
+  const int rounds = p.maxIterations;
+
+  auto t0 = Clock::now();
+  const ThresholdSchedule schedule = thresholdSchedule(in, rounds);
+  const EntryRounds entry = entryRounds(in, schedule, rounds, p.clippedFollowVision);
+  VegetationSet veg = seedSet(entry, rounds, labels.size(), r.seedMask);
+  t.seeds += msSince(t0);
+
+  t0 = Clock::now();
+  const detail::SpreadingGraph g = detail::buildSpreadingGraph(in, p);
+  NodePixels nodes = nodePixels(labels, g.nodes, pixelUnit, veg.member);
+  t.visionSpreading += msSince(t0);
+
+  std::vector<unsigned char> vbs;
+  std::size_t srbsCount = entry.count[0];  // |SRbS_k|, cumulative
+  for (int it = 1; it <= rounds; ++it) {
+    t0 = Clock::now();
+    vbs = detail::visionSpread(g, treeNodes(nodes, p.treeShare), p, r.spreadScaleUsed);  // steps 3–4
+    t.visionSpreading += msSince(t0);
+
+    t0 = Clock::now();
+    srbsCount += entry.count[static_cast<std::size_t>(it)];
+    const double ratio = admitRound(vbs, entry, it, srbsCount, nodes, veg);  // steps 5–7
+    t.spectralSpreading += msSince(t0);
+    r.iterations = it;
+    r.etaFinal = in.seedIndex2.empty() ? std::numeric_limits<double>::quiet_NaN()
+                                       : static_cast<double>(schedule.eta[static_cast<std::size_t>(it)]);
+    r.addedRatio.push_back(ratio);
+    if (ratio <= p.tolerance) break;
+  }
+  r.tauFinal = finalTau(in, r.iterations);
+
+  t0 = Clock::now();
+  writeMasks(labels, veg, entry, vbs, pixelUnit, rounds, r);
   t.spectralSpreading += msSince(t0);
   return r;
 }

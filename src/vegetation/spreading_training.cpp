@@ -1,5 +1,5 @@
 // Learning w1, w2 of eq. 6.17 from the parent-rule constraint of §6.4, and the thresholds of steps
-// 1 and 5 by a grid search on a training set (see spreading_detector.hpp).
+// 1 and 5 by a grid search on a training set. Contract: include/sylva/vegetation/spreading_training.hpp.
 #include <cmath>
 #include <cstdint>
 #include <exception>
@@ -10,10 +10,20 @@
 #include <opencv2/core.hpp>
 
 #include "sylva/core/error.hpp"
-#include "sylva/vegetation/spreading_detector.hpp"
+#include "sylva/vegetation/detail/spreading_graph.hpp"
+#include "sylva/vegetation/spreading_training.hpp"
 
 namespace sylva::vegetation {
 namespace {
+
+// A training sample with a truth mask of its image's size, or Error(id, ...).
+LabelledImage loadTrainingSample(const LabelledImages& samples, std::size_t i) {
+  LabelledImage s = samples.load(i);
+  if (s.truth.empty()) throw Error(s.id, "has no truth mask; learning needs one");
+  if (s.truth.type() != CV_8UC1 || s.truth.size() != s.image.size())
+    throw Error(s.id, "the truth mask must be 8-bit, one channel, of the image's size");
+  return s;
+}
 
 // One constraint: the texture and colour parts of D_ij and D_ip (colourScale applied).
 struct Triple {
@@ -46,10 +56,10 @@ std::vector<unsigned char> nodeTruth(const SpreadingInputs& in, const cv::Mat& t
 
 }  // namespace
 
-WeightLearningResult learnSpreadingWeights(const std::vector<io::DatasetItem>& items,
+WeightLearningResult learnSpreadingWeights(const LabelledImages& samples,
                                            const SpreadingParams& params,
                                            const WeightLearningOptions& options) {
-  if (items.empty()) throw Error("dataset", "no items to learn the spreading weights from");
+  if (samples.empty()) throw Error("dataset", "no items to learn the spreading weights from");
   if (!(options.step > 0.0 && options.step <= 1.0)) throw Error("step", "must be in (0, 1]");
   const SpreadingDetector det(params);
   const bool pixelUnit = params.spreadUnit == SpreadUnit::Pixel;
@@ -59,13 +69,11 @@ WeightLearningResult learnSpreadingWeights(const std::vector<io::DatasetItem>& i
   SpreadingParams texOnly = params, colOnly = params;
   texOnly.w1 = 1.0, texOnly.w2 = 0.0;
   colOnly.w1 = 0.0, colOnly.w2 = 1.0;
-  for (const io::DatasetItem& item : items) {
-    if (item.truth.empty()) throw Error(item.id, "has no truth mask; learning needs one");
-    const MultispectralImage img = io::loadItemImage(item);
-    const cv::Mat truth = io::loadItemTruth(item, img.size());
-    const SpreadingInputs in = det.prepare(img);
-    const SpreadingGraph g = buildSpreadingGraph(in, params);
-    const std::vector<unsigned char> veg = nodeTruth(in, truth, pixelUnit);
+  for (std::size_t s = 0; s < samples.size(); ++s) {
+    const LabelledImage sample = loadTrainingSample(samples, s);
+    const SpreadingInputs in = det.prepare(sample.image);
+    const detail::SpreadingGraph g = detail::buildSpreadingGraph(in, params);
+    const std::vector<unsigned char> veg = nodeTruth(in, sample.truth, pixelUnit);
     for (int i = 0; i < g.nodes; i += stride) {
       if (!veg[static_cast<std::size_t>(i)]) continue;
       const int b = g.offset[static_cast<std::size_t>(i)], e = g.offset[static_cast<std::size_t>(i) + 1];
@@ -265,32 +273,29 @@ ThresholdLearningResult learnSpreadingThresholds(const std::vector<SpreadingInpu
   return res;
 }
 
-ThresholdLearningResult learnSpreadingThresholds(const std::vector<io::DatasetItem>& items,
+ThresholdLearningResult learnSpreadingThresholds(const LabelledImages& samples,
                                                  const SpreadingParams& params,
                                                  const ThresholdLearningOptions& options) {
-  if (items.empty()) throw Error("dataset", "no items to learn the spreading thresholds from");
+  if (samples.empty()) throw Error("dataset", "no items to learn the spreading thresholds from");
   params.validate();
   std::vector<ThresholdCandidate> cands = thresholdCandidates(options);
   SpreadingParams prep = params;
   prep.useMndvi = options.tryMndvi;  // prepare() computes MNDVI only when asked
   const SpreadingDetector det(prep);
-  std::vector<std::vector<Counts>> perItem(items.size());
-  std::vector<Lighting> lighting(items.size(), Lighting::Good);
-  std::vector<unsigned char> rgbOnly(items.size(), 0);
-  std::vector<std::exception_ptr> failure(items.size());
+  std::vector<std::vector<Counts>> perItem(samples.size());
+  std::vector<Lighting> lighting(samples.size(), Lighting::Good);
+  std::vector<unsigned char> rgbOnly(samples.size(), 0);
+  std::vector<std::exception_ptr> failure(samples.size());
   // Items stream through (load, prepare, every candidate, discard): memory stays at one item per
   // thread; each item writes only its own slots.
-  cv::parallel_for_(cv::Range(0, static_cast<int>(items.size())), [&](const cv::Range& range) {
+  cv::parallel_for_(cv::Range(0, static_cast<int>(samples.size())), [&](const cv::Range& range) {
     for (int i = range.start; i < range.end; ++i) {
-      const io::DatasetItem& item = items[static_cast<std::size_t>(i)];
       try {
-        if (item.truth.empty()) throw Error(item.id, "has no truth mask; learning needs one");
-        const MultispectralImage img = io::loadItemImage(item);
-        cv::Mat truth = io::loadItemTruth(item, img.size());
-        const SpreadingInputs in = det.prepare(img);
+        const LabelledImage sample = loadTrainingSample(samples, static_cast<std::size_t>(i));
+        const SpreadingInputs in = det.prepare(sample.image);
         lighting[static_cast<std::size_t>(i)] = in.lighting;
         rgbOnly[static_cast<std::size_t>(i)] = in.rgbOnly ? 1 : 0;
-        perItem[static_cast<std::size_t>(i)] = evaluateCandidates(in, truth, params, cands, item.id);
+        perItem[static_cast<std::size_t>(i)] = evaluateCandidates(in, sample.truth, params, cands, sample.id);
       } catch (...) {
         failure[static_cast<std::size_t>(i)] = std::current_exception();
       }
@@ -298,7 +303,7 @@ ThresholdLearningResult learnSpreadingThresholds(const std::vector<io::DatasetIt
   });
   for (const std::exception_ptr& e : failure)
     if (e) std::rethrow_exception(e);
-  for (std::size_t i = 0; i < items.size(); ++i) requireSameKind(rgbOnly[i] != 0, rgbOnly.front() != 0, items[i].id);
+  for (std::size_t i = 0; i < samples.size(); ++i) requireSameKind(rgbOnly[i] != 0, rgbOnly.front() != 0, samples.ids[i]);
   ThresholdLearningResult res = pickBest(std::move(cands), perItem, options.criterion);
   res.rgbOnly = rgbOnly.front() != 0;
   res.lighting = std::move(lighting);

@@ -38,14 +38,7 @@ struct Allowed {
   const char* include;
   const char* why;
 };
-const std::vector<Allowed> kAllowed = {
-    {"include/sylva/vegetation/spreading_detector.hpp", "sylva/io/dataset.hpp",
-     "spreading training still takes an io::Dataset; the spreading files are being reworked on their "
-     "own branch, which switches training to (input, truth) samples / a loader callback"},
-    {"include/sylva/vegetation/spreading_colour_index.hpp", "sylva/io/dataset.hpp",
-     "learning the RGB-only colour index takes io::DatasetItem training items, like the spreading "
-     "weight and threshold learners above; the same switch to (input, truth) samples removes both"},
-};
+const std::vector<Allowed> kAllowed = {};
 
 std::string readText(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

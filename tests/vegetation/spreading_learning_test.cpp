@@ -9,6 +9,7 @@
 
 #include "sylva/core/error.hpp"
 #include "sylva/vegetation/spreading_detector.hpp"
+#include "sylva/vegetation/spreading_training.hpp"
 
 namespace sylva::vegetation {
 namespace {
@@ -185,7 +186,7 @@ TEST(SpreadingThresholdLearning, Errors) {
   // MNDVI candidates on inputs prepared without MNDVI: an error, not a silent NDVI-only run.
   ThresholdLearningOptions m;
   EXPECT_THROW((void)learnSpreadingThresholds({in}, {truth}, p, m), Error);
-  EXPECT_THROW((void)learnSpreadingThresholds(std::vector<io::DatasetItem>{}, p, o), Error);
+  EXPECT_THROW((void)learnSpreadingThresholds(LabelledImages{}, p, o), Error);
 }
 
 TEST(SpreadingScore, IsTwoToTheMinusJoinRound) {

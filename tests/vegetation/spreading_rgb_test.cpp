@@ -17,6 +17,7 @@
 #include "sylva/spectral/indices.hpp"
 #include "sylva/spectral/threshold.hpp"
 #include "sylva/vegetation/spreading_colour_index.hpp"
+#include "sylva/io/labelled_images.hpp"
 #include "sylva/vegetation/spreading_detector.hpp"
 #include "test_data.hpp"
 
@@ -54,7 +55,7 @@ TEST(SpreadingColourIndex, LearnedIndexSeparatesTwoColourClassesAndIgnoresGain) 
   std::vector<io::DatasetItem> items(2);
   writeTwoClassItem(dir, "a", 1, items[0]);
   writeTwoClassItem(dir, "b", 2, items[1]);
-  const ColourIndexLearningResult r = learnColourIndex(items, 1);
+  const ColourIndexLearningResult r = learnColourIndex(io::labelledImages(items), 1);
   EXPECT_EQ(r.plantSamples, 2u * 40u * 30u);
   EXPECT_EQ(r.backgroundSamples, 2u * 40u * 30u);
   const MultispectralImage img = io::loadItemImage(items[0]);
@@ -69,7 +70,7 @@ TEST(SpreadingColourIndex, LearnedIndexSeparatesTwoColourClassesAndIgnoresGain) 
   EXPECT_THROW(learnColourIndex({}), Error);
   io::DatasetItem noTruth = items[0];
   noTruth.truth.clear();
-  EXPECT_THROW(learnColourIndex({noTruth}), Error);
+  EXPECT_THROW(learnColourIndex(io::labelledImages({noTruth})), Error);
   fs::remove_all(dir);
 }
 

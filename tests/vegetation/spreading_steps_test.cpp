@@ -13,10 +13,16 @@
 
 #include "sylva/core/error.hpp"
 #include "sylva/features/texture.hpp"
+#include "sylva/vegetation/detail/spreading_graph.hpp"
 #include "sylva/vegetation/spreading_detector.hpp"
 
 namespace sylva::vegetation {
 namespace {
+
+using detail::buildSpreadingGraph;
+using detail::SpreadingGraph;
+using detail::spreadingChroma;
+using detail::visionSpread;
 
 // A line graph 0 - 1 - 2 - ... with 1-D colours and zero texture.
 SpreadingGraph lineGraph(const std::vector<float>& colours, const std::vector<float>& texture = {}) {

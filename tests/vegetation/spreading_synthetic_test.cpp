@@ -16,10 +16,13 @@
 #include <vector>
 #include <string>
 
+#include "sylva/core/error.hpp"
 #include "sylva/spectral/indices.hpp"
 #include "sylva/synth/scene.hpp"
 #include "sylva/synth/scene_writer.hpp"
+#include "sylva/io/labelled_images.hpp"
 #include "sylva/vegetation/spreading_detector.hpp"
+#include "sylva/vegetation/spreading_training.hpp"
 #include "test_data.hpp"
 
 namespace sylva::vegetation {
@@ -94,6 +97,16 @@ TEST(SpreadingSynthetic, LearnedLedParametersMatchNdviWithFewerFalsePositives) {
 
 // learnSpreadingThresholds on dataset items (loaded, prepared and scored in parallel) gives the
 // same result for 1 and 2 threads, and equals the prepared-inputs overload run serially.
+// A 96 x 64 synthetic scene: big enough for several superpixels, small enough for many candidates.
+synth::Scene smallScene(std::uint64_t seed, synth::Lighting lighting) {
+  synth::SceneParams sp;
+  sp.width = 96;
+  sp.height = 64;
+  sp.seed = seed;
+  sp.lighting = lighting;
+  return synth::generateScene(sp);
+}
+
 TEST(SpreadingThresholdLearning, ItemsRunIsThreadCountIndependent) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "sylva_spreading_learning_items";
   std::filesystem::remove_all(dir);
@@ -104,12 +117,7 @@ TEST(SpreadingThresholdLearning, ItemsRunIsThreadCountIndependent) {
   const SpreadingDetector det(p);
   int k = 0;
   for (synth::Lighting l : {synth::Lighting::Good, synth::Lighting::Shadow, synth::Lighting::Shining}) {
-    synth::SceneParams sp;
-    sp.width = 96;
-    sp.height = 64;
-    sp.seed = 60001;
-    sp.lighting = l;
-    const synth::Scene scene = synth::generateScene(sp);
+    const synth::Scene scene = smallScene(60001, l);
     items.push_back(synth::writeScene(scene, dir, "s" + std::to_string(k++)));
     prepared.push_back(det.prepare(scene.image));
     truths.push_back(scene.vegetationMask);
@@ -121,9 +129,9 @@ TEST(SpreadingThresholdLearning, ItemsRunIsThreadCountIndependent) {
   o.etaLow = {0.9};
   const int saved = cv::getNumThreads();
   cv::setNumThreads(1);
-  const ThresholdLearningResult a = learnSpreadingThresholds(items, p, o);
+  const ThresholdLearningResult a = learnSpreadingThresholds(io::labelledImages(items), p, o);
   cv::setNumThreads(2);
-  const ThresholdLearningResult b = learnSpreadingThresholds(items, p, o);
+  const ThresholdLearningResult b = learnSpreadingThresholds(io::labelledImages(items), p, o);
   cv::setNumThreads(saved);
   const ThresholdLearningResult c = learnSpreadingThresholds(prepared, truths, p, o);
   ASSERT_EQ(a.candidates.size(), 8u);
@@ -139,6 +147,46 @@ TEST(SpreadingThresholdLearning, ItemsRunIsThreadCountIndependent) {
   EXPECT_EQ(a.lighting, b.lighting);
   EXPECT_EQ(a.lighting, c.lighting);
   std::filesystem::remove_all(dir);
+}
+
+// The learners take labelled images from memory as well as from a dataset (no files involved), and
+// a truth mask of the wrong size names the sample.
+TEST(SpreadingThresholdLearning, InMemorySamplesMatchPreparedInputs) {
+  std::vector<LabelledImage> samples;
+  std::vector<SpreadingInputs> prepared;
+  std::vector<cv::Mat> truths;
+  SpreadingParams p;
+  const SpreadingDetector det(p);
+  for (synth::Lighting l : {synth::Lighting::Good, synth::Lighting::Shining}) {
+    const synth::Scene scene = smallScene(60011, l);
+    samples.push_back({"scene" + std::to_string(samples.size()), scene.image, scene.vegetationMask});
+    prepared.push_back(det.prepare(scene.image));
+    truths.push_back(scene.vegetationMask);
+  }
+  ThresholdLearningOptions o;
+  o.tauUp = {0.4, 0.6};
+  o.tauLow = {0.2, 0.35};
+  o.tryMndvi = false;
+  const ThresholdLearningResult a = learnSpreadingThresholds(LabelledImages::of(samples), p, o);
+  const ThresholdLearningResult c = learnSpreadingThresholds(prepared, truths, p, o);
+  ASSERT_EQ(a.candidates.size(), c.candidates.size());
+  for (std::size_t i = 0; i < a.candidates.size(); ++i) EXPECT_EQ(a.candidates[i].meanIou, c.candidates[i].meanIou) << i;
+  // Small superpixels, so that adjacent vegetation nodes exist on these small scenes.
+  SpreadingParams fine = p;
+  fine.segmentation.k = 20;
+  fine.segmentation.minSize = 8;
+  const WeightLearningResult w = learnSpreadingWeights(LabelledImages::of(samples), fine);
+  EXPECT_GT(w.positives, 0u);
+  EXPECT_GT(w.negatives, 0u);
+  samples[1].truth = cv::Mat(8, 8, CV_8UC1, cv::Scalar(0));
+  try {
+    (void)learnSpreadingWeights(LabelledImages::of(samples), fine);
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.subject(), "scene1");
+  }
+  samples[1].truth = cv::Mat();
+  EXPECT_THROW((void)learnSpreadingThresholds(LabelledImages::of(samples), p, o), Error);
 }
 
 }  // namespace

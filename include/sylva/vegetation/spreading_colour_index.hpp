@@ -18,7 +18,7 @@
 
 #include "sylva/core/multispectral_image.hpp"
 #include "sylva/core/param_table.hpp"
-#include "sylva/io/dataset.hpp"
+#include "sylva/core/labelled_image.hpp"
 
 namespace sylva::vegetation {
 
@@ -36,9 +36,10 @@ struct ColourIndexLearningResult {
   ColourIndexWeights weights;
   std::size_t plantSamples = 0, backgroundSamples = 0;  // every stride-th pixel in x and y
 };
-// Fisher LDA over every `stride`-th pixel (in x and y) of the items' images with truth. Throws
-// sylva::Error("dataset", ...) without items, without truth, or when a class has no sample, and
-// Error(item id, ...) for an item without red, green and blue.
-ColourIndexLearningResult learnColourIndex(const std::vector<io::DatasetItem>& items, int stride = 3);
+// Fisher LDA over every `stride`-th pixel (in x and y) of the samples' images (samples in order,
+// loaded one at a time). Throws sylva::Error("dataset", ...) without samples, without truth, or
+// when a class has no sample, and Error(sample id, ...) for an image without red, green and blue
+// or a truth mask that is not CV_8UC1 of the image's size.
+ColourIndexLearningResult learnColourIndex(const LabelledImages& samples, int stride = 3);
 
 }  // namespace sylva::vegetation
