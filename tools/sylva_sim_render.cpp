@@ -151,7 +151,7 @@ int main(int argc, char** argv) {
     }
     if (out.empty()) return usage();
     const sim::SimulationResult r = sim::writeFrames(p, out);
-    std::printf("%d frame(s) in %.2f s -> %s\n", r.frames, r.renderSeconds, out.c_str());
+    std::printf("%d frame(s) in %.2f s -> %s\n", r.frames, r.timings.totalMs() / 1000.0, out.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sylva_sim_render: error: %s\n", e.what());

@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
         io::writeImageAtomic(std::filesystem::path(dump) / (item.id + "_err.png"), err);
       }
       sumIou += c.iou();
-      sumMs += r.ms.total;
+      sumMs += r.ms.totalMs();
       ++n;
       if (std::isfinite(ndviT)) {
         const cv::Mat nd = spectral::computeIndex(spectral::IndexKind::Ndvi, img);
@@ -108,7 +108,7 @@ int main(int argc, char** argv) {
       if (verbose)
         std::printf("%s iou %.4f P %.3f R %.3f seedIou %.4f it %d c %.1f segments %d ms %.1f\n", item.id.c_str(), c.iou(), c.precision(), c.recall(),
                     eval::comparePixels(r.seedMask, truth).iou(), r.iterations, r.spreadScaleUsed,
-                    r.superpixels.count, r.ms.total);
+                    r.superpixels.count, r.ms.totalMs());
     }
     std::printf("images %d mean_iou %.4f pooled_iou %.4f mean_ms %.1f\n", n, n ? sumIou / n : 0.0, pooled.iou(),
                 n ? sumMs / n : 0.0);

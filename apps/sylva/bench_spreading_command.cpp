@@ -76,20 +76,18 @@ void runBenchSpreading(const BenchSpreadingOptions& o) {
   cv::setNumThreads(threads);
   const vegetation::SpreadingDetector det(p);
   vegetation::SpreadingResult r = det.detect(img);  // warm-up: lazy initialisation, first touch
-  std::vector<double> wall, cpu, seg, tex, seeds, vis, spec, total;
+  std::vector<double> wall, cpu;
+  std::vector<StageTimings> runs;
   for (int i = 0; i < o.repeat; ++i) {
     const auto a = std::chrono::steady_clock::now();
     const double c = processCpuMs();
     r = det.detect(img);
     cpu.push_back(processCpuMs() - c);
     wall.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - a).count());
-    seg.push_back(r.ms.segmentation);
-    tex.push_back(r.ms.texture);
-    seeds.push_back(r.ms.seeds);
-    vis.push_back(r.ms.visionSpreading);
-    spec.push_back(r.ms.spectralSpreading);
-    total.push_back(r.ms.total);
+    runs.push_back(r.ms);
   }
+  const StageTimings stages = StageTimings::median(runs);
+  const auto stageMs = [&stages](const char* name) { return stages.ms(name).value_or(0.0); };
   // Reference: the seed step alone, as IndexDetector does it.
   vegetation::IndexDetectorParams ip;
   std::string refName = "index_detector_seed_ndvi_mndvi";
@@ -120,13 +118,7 @@ void runBenchSpreading(const BenchSpreadingOptions& o) {
       {"repeat", o.repeat},
       {"median_ms", median(wall)},
       {"median_cpu_ms", median(cpu)},
-      {"stages",
-       {{"segmentation", median(seg)},
-        {"texture", median(tex)},
-        {"seeds", median(seeds)},
-        {"vision_spreading", median(vis)},
-        {"spectral_spreading", median(spec)},
-        {"total", median(total)}}},
+      {"stages", stages.toMsObject()},
       {"iterations", r.iterations},
       {"superpixels", r.superpixels.count},
       {"rgb_only", r.rgbOnly},
@@ -136,8 +128,9 @@ void runBenchSpreading(const BenchSpreadingOptions& o) {
   } else {
     std::printf("spreading %dx%d, %d thread(s): %.2f ms (segmentation %.2f, texture %.2f, seeds %.2f, "
                 "vision %.2f, spectral %.2f; %d iterations); seed step alone %.2f ms\n",
-                img.cols(), img.rows(), threads, median(wall), median(seg), median(tex), median(seeds),
-                median(vis), median(spec), r.iterations, median(refWall));
+                img.cols(), img.rows(), threads, median(wall), stageMs("segmentation"), stageMs("texture"),
+                stageMs("seeds"), stageMs("vision_spreading"), stageMs("spectral_spreading"), r.iterations,
+                median(refWall));
   }
   std::fflush(stdout);
 }

@@ -62,15 +62,11 @@ void runBenchStructure(const BenchStructureOptions& given) {
   cv::setNumThreads(o.threads);
 
   // Whole classification, stage by stage.
-  std::map<std::string, std::vector<double>> stageRuns;
-  std::vector<std::string> stageOrder;
+  std::vector<StageTimings> stageRuns;
   std::size_t usable = 0;
   const Timing whole = medianTiming(o.repeat, [&] {
     const terrain::CloudClassification c = classifyCloud(*model, cloud, layout);
-    for (const auto& stage : c.timings.stages()) {
-      if (!stageRuns.count(stage.name)) stageOrder.push_back(stage.name);
-      stageRuns[stage.name].push_back(stage.ms.value_or(0.0));
-    }
+    stageRuns.push_back(c.timings);
     usable = 0;
     for (int k : c.classOfPoint) usable += k >= 0;
   });
@@ -103,7 +99,8 @@ void runBenchStructure(const BenchStructureOptions& given) {
     }
 
   nlohmann::json stages = nlohmann::json::object();
-  for (const auto& name : stageOrder) stages[name] = median(stageRuns[name]);
+  const StageTimings stageMedians = StageTimings::median(stageRuns);
+  for (const auto& s : stageMedians.stages()) stages[s.name] = s.ms.value_or(0.0);
   const nlohmann::json out = {
       {"stage", "structure"},
       {"input", o.input},
@@ -129,7 +126,7 @@ void runBenchStructure(const BenchStructureOptions& given) {
   } else {
     std::printf("structure classification of %s (%zu points, %zu usable), %d threads: median %.1f ms wall, %.1f ms CPU\n",
                 o.input.c_str(), cloud.size(), usable, o.threads, whole.wallMs, whole.cpuMs);
-    for (const auto& name : stageOrder) std::printf("  %-18s %8.2f ms\n", name.c_str(), median(stageRuns[name]));
+    for (const auto& s : stageMedians.stages()) std::printf("  %-18s %8.2f ms\n", s.name.c_str(), s.ms.value_or(0.0));
     std::printf("forest (%d trees, %d features): sylva %.1f ms, OpenCV getVotes %.1f ms (%.2fx), %lld vote mismatches\n",
                 trees, f.matrix.cols, sylvaForest.wallMs, cvForest.wallMs, cvForest.wallMs / sylvaForest.wallMs,
                 mismatches);

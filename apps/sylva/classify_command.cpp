@@ -80,15 +80,11 @@ nlohmann::json classifyOne(const terrain::CloudClassifier& model, const std::str
   throwIfInterrupted("the current cloud was not written");
   writeAllOrNothing(products);
   nlohmann::json stages = nlohmann::json::object();
-  std::vector<std::pair<std::string, std::optional<double>>> stageList;
-  for (const auto& stage : res.timings.stages()) {
-    stages[stage.name] = stage.ms.value_or(0.0);
-    stageList.emplace_back(stage.name, stage.ms);
-  }
+  for (const auto& stage : res.timings.stages()) stages[stage.name] = stage.ms.value_or(0.0);
   nlohmann::json perClass = nlohmann::json::object();
   for (std::size_t k = 0; k < counts.size(); ++k) perClass[res.classNames[k]] = counts[k];
   return {{"points", cloud.size()}, {"unclassified", unclassified}, {"class_counts", perClass},
-          {"stage_ms", stages},     {"total_ms", wallMs},           {"timings", timingsJson(wallMs, stageList)}};
+          {"stage_ms", stages},     {"total_ms", wallMs},           {"timings", timingsJson(wallMs, res.timings)}};
 }
 
 void runClassify(const ClassifyCloudOptions& o, Context& ctx) {

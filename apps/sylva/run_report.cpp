@@ -20,10 +20,9 @@ std::string utcTimestamp() {
   return stamp;
 }
 
-json timingsJson(double totalMs, const std::vector<std::pair<std::string, std::optional<double>>>& stages) {
-  json list = json::array();
-  for (const auto& [name, ms] : stages) list.push_back({{"name", name}, {"ms", ms ? json(*ms) : json(nullptr)}});
-  return {{"total_ms", totalMs}, {"stages", std::move(list)}};
+json timingsJson(double totalMs, StageTimings stages) {
+  stages.setTotalMs(totalMs);
+  return stages.toJson();
 }
 
 RunReport::RunReport(std::string command, fs::path outDir)
@@ -72,12 +71,14 @@ void RunReport::addFilesUnder(const fs::path& folder) {
 }
 
 void RunReport::addStage(const std::string& name, std::optional<double> ms) {
-  auto it = std::find_if(stages_.begin(), stages_.end(), [&](const auto& s) { return s.first == name; });
-  if (it == stages_.end()) {
-    stages_.emplace_back(name, ms);
-  } else if (ms) {
-    it->second = it->second.value_or(0.0) + *ms;
-  }
+  if (ms)
+    stages_.add(name, *ms);
+  else
+    stages_.declare(name);
+}
+
+void RunReport::addStages(const StageTimings& timings) {
+  for (const StageTiming& s : timings.stages()) addStage(s.name, s.ms);
 }
 
 json RunReport::toJson() const {

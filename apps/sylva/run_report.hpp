@@ -27,6 +27,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "sylva/core/stage_timings.hpp"
+
 #include "command.hpp"
 
 namespace sylva::cli {
@@ -55,6 +57,8 @@ class RunReport {
   void addFilesUnder(const std::filesystem::path& folder);
   // Adds `ms` to stage `name` (created in first-timed order); nullopt registers a stage not run.
   void addStage(const std::string& name, std::optional<double> ms);
+  // Every stage of `timings` through addStage, in its order (a method's own StageTimings).
+  void addStages(const StageTimings& timings);
   void markInterrupted() { interrupted_ = true; }
 
   std::size_t written() const { return written_; }
@@ -76,15 +80,15 @@ class RunReport {
   nlohmann::json extra_ = nlohmann::json::object();
   nlohmann::json items_ = nlohmann::json::array();
   std::vector<std::string> outputs_;
-  std::vector<std::pair<std::string, std::optional<double>>> stages_;
+  StageTimings stages_;
   std::optional<std::size_t> planned_;
   std::size_t written_ = 0;
   std::size_t failed_ = 0;
   bool interrupted_ = false;
 };
 
-// {"total_ms": ..., "stages": [{"name", "ms"}]} from ordered (name, ms) pairs; nullopt -> null.
-nlohmann::json timingsJson(double totalMs, const std::vector<std::pair<std::string, std::optional<double>>>& stages);
+// {"total_ms": totalMs, "stages": [{"name", "ms" | null}]} (StageTimings::toJson with that total).
+nlohmann::json timingsJson(double totalMs, StageTimings stages);
 
 // "2026-12-21T13:05:00Z" (now, UTC).
 std::string utcTimestamp();

@@ -142,9 +142,11 @@ void runSegment(const SegmentOptions& opt, Context& ctx) {
       auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
       nlohmann::json files = nlohmann::json::array();
       for (const fs::path& f : item.files) files.push_back(f.string());
-      report.addStage("read", ms(t0, t1));
-      report.addStage("segment", ms(t1, t2));
-      report.addStage("write", ms(t2, t3));
+      StageTimings itemStages;
+      itemStages.record("read", ms(t0, t1));
+      itemStages.record("segment", ms(t1, t2));
+      itemStages.record("write", ms(t2, t3));
+      report.addStages(itemStages);
       report.addItem(item.id,
                      {{"inputs", files},
                       {"channels", img.channelNames},
@@ -152,7 +154,7 @@ void runSegment(const SegmentOptions& opt, Context& ctx) {
                       {"height", seg.labels.rows},
                       {"segments", seg.count},
                       {"invalid_pixels", cv::countNonZero(seg.labels < 0)},
-                      {"timings", timingsJson(ms(t0, t3), {{"read", ms(t0, t1)}, {"segment", ms(t1, t2)}, {"write", ms(t2, t3)}})}},
+                      {"timings", timingsJson(ms(t0, t3), itemStages)}},
                      {{"labels", labelsPath}, {"boundaries", boundariesPath}});
       if (!ctx.quiet)
         std::fprintf(stderr, "%s: %d segments in %.1f ms\n", item.id.c_str(), seg.count, ms(t1, t2));

@@ -233,13 +233,13 @@ void runScene(const SceneOptions& o, Context& ctx) {
     }
     throw;
   }
-  report.addStage("render", result.renderSeconds * 1000.0);
+  report.addStages(result.timings);
   report.addFilesUnder(out);
   report.write();
   const std::string scene = params.sceneFile ? params.sceneFile->string() : params.preset;
   std::printf("sylva synth scene: %d frame(s) of %s (seed %llu, sensors %s) in %s, %.1f s", result.frames,
               scene.c_str(), static_cast<unsigned long long>(params.seed), o.sensors.c_str(), o.out.c_str(),
-              result.renderSeconds);
+              result.timings.totalMs() / 1000.0);
   if (!result.manifest.empty()) std::printf("; use it as --dataset synthetic:%s", o.out.c_str());
   std::printf("\n");
   std::fflush(stdout);

@@ -126,7 +126,7 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
   const auto announce = [&](const std::string& what) {
     if (!ctx.quiet) std::fprintf(stderr, "train spreading [%d/%d] %s ...\n", ++stage, stages, what.c_str());
   };
-  std::vector<std::pair<std::string, std::optional<double>>> stageMs;
+  StageTimings stageMs;
   auto t = std::chrono::steady_clock::now();
   // The RGB-only colour index first: the weights' triples and the threshold grid are read on it.
   if (learnIndex) {
@@ -144,10 +144,10 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
     if (!ctx.quiet)
       std::fprintf(stderr, "train spreading: colour index %.3f r %+.3f g %+.3f ln(S/S_med) - %.3f (%zu plant, %zu background samples)\n",
                    r.weights.r, r.weights.g, r.weights.brightness, r.weights.bias, r.plantSamples, r.backgroundSamples);
-    stageMs.emplace_back("colour_index", millisecondsSince(t));
+    stageMs.record("colour_index", millisecondsSince(t));
     t = std::chrono::steady_clock::now();
   } else {
-    stageMs.emplace_back("colour_index", std::nullopt);
+    stageMs.declare("colour_index");
   }
   if (learnWeights) {
     announce("learning w1, w2 (eq. 6.17) from the parent-rule triples of " + std::to_string(items.size()) + " item(s)");
@@ -168,10 +168,10 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
     if (!ctx.quiet)
       std::fprintf(stderr, "train spreading: w1 %.3f w2 %.3f (balanced constraint score %.4f over %zu + %zu triples)\n",
                    r.w1, r.w2, r.score, r.positives, r.negatives);
-    stageMs.emplace_back("weights", millisecondsSince(t));
+    stageMs.record("weights", millisecondsSince(t));
     t = std::chrono::steady_clock::now();
   } else {
-    stageMs.emplace_back("weights", std::nullopt);
+    stageMs.declare("weights");
   }
   if (learnThresholds) {
     vegetation::ThresholdLearningOptions tl;
@@ -225,7 +225,10 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
                      n.first, n.second);
     }
   }
-  stageMs.emplace_back("thresholds", learnThresholds ? std::optional<double>(millisecondsSince(t)) : std::nullopt);
+  if (learnThresholds)
+    stageMs.record("thresholds", millisecondsSince(t));
+  else
+    stageMs.declare("thresholds");
   throwIfInterrupted("nothing was written");
   const nlohmann::json out = {{"spreading", vegetation::toJson(p)}, {"training", training}};
   const std::filesystem::path paramsPath = fileOut ? std::filesystem::path(o.out) : std::filesystem::path(o.out) / "params.json";
@@ -237,7 +240,7 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
                            {"layout", o.layout}};
     report.setPlanned(1);
     report.addItem("params", {{"training_items", ids}}, {{"params", paramsPath}});
-    for (const auto& [name, ms] : stageMs) report.addStage(name, ms);
+    report.addStages(stageMs);
     report.extra()["training_ms"] = millisecondsSince(start);
     report.write();
   }

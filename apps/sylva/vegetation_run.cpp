@@ -182,9 +182,15 @@ DetectOutcome runDetection(const DetectRun& run, Context& ctx) {
         j["metrics"] = eval::toJson(c);
         ++out.truthItems;
       }
-      j["timings"] = timingsJson(readMs + detectMs + writeMs + scoreMs,
-                                 {{"read", readMs}, {"detect", det.milliseconds}, {"write", writeMs},
-                                  {"score", truth.empty() ? std::nullopt : std::optional<double>(scoreMs)}});
+      StageTimings itemStages;
+      itemStages.record("read", readMs);
+      itemStages.record("detect", det.milliseconds);
+      itemStages.record("write", writeMs);
+      if (truth.empty())
+        itemStages.declare("score");
+      else
+        itemStages.record("score", scoreMs);
+      j["timings"] = timingsJson(readMs + detectMs + writeMs + scoreMs, itemStages);
       report.addStage("read", readMs);
       report.addStage("detect", detectMs);
       report.addStage("write", writeMs);

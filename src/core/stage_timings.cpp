@@ -88,6 +88,38 @@ nlohmann::json StageTimings::toJson() const {
   return {{"total_ms", totalMs()}, {"stages", std::move(stages)}};
 }
 
+nlohmann::json StageTimings::toMsObject() const {
+  nlohmann::json o = nlohmann::json::object();
+  for (const auto& s : stages_) o[s.name] = s.ms.value_or(0.0);
+  o["total"] = totalMs();
+  return o;
+}
+
+namespace {
+double medianOf(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+}  // namespace
+
+StageTimings StageTimings::median(const std::vector<StageTimings>& runs) {
+  StageTimings out;
+  if (runs.empty()) return out;
+  for (const StageTimings& r : runs)
+    for (const StageTiming& s : r.stages_) out.slot(s.name);  // first-seen order, not run
+  for (StageTiming& s : out.stages_) {
+    std::vector<double> v;
+    for (const StageTimings& r : runs)
+      if (const auto ms = r.ms(s.name)) v.push_back(*ms);
+    if (!v.empty()) s.ms = medianOf(std::move(v));
+  }
+  std::vector<double> totals;
+  for (const StageTimings& r : runs) totals.push_back(r.totalMs());
+  out.total_ = medianOf(std::move(totals));
+  return out;
+}
+
 StageTimings StageTimings::fromJson(const nlohmann::json& j, const std::string& subject) {
   if (!j.is_object() || !j.contains("stages") || !j["stages"].is_array())
     throw Error(subject, "timings: expected {\"total_ms\": number, \"stages\": [...]}");

@@ -285,7 +285,7 @@ SimulationResult writeFrames(const SimulationParams& params, const std::filesyst
     result.manifest = outDir / "manifest.csv";
     io::writeManifest(result.manifest, result.items);
   }
-  result.renderSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.timings.record("render", millisecondsSince(t0));
   return result;
 }
 

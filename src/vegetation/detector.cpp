@@ -156,13 +156,7 @@ class SpreadingMethod final : public Detector {
                 {"tau_final", finiteOrNull(r.tauFinal)},
                 {"eta_final", finiteOrNull(r.etaFinal)},
                 {"added_ratio", r.addedRatio},
-                {"stage_ms",
-                 {{"segmentation", r.ms.segmentation},
-                  {"texture", r.ms.texture},
-                  {"seeds", r.ms.seeds},
-                  {"vision_spreading", r.ms.visionSpreading},
-                  {"spectral_spreading", r.ms.spectralSpreading},
-                  {"total", r.ms.total}}}};
+                {"stage_ms", r.ms.toMsObject()}};
     out.milliseconds = elapsedMs(start);
     return out;
   }

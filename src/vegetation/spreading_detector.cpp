@@ -84,14 +84,20 @@ Lighting checkLighting(const MultispectralImage& image, const SpreadingParams& p
 }
 
 // ---- detector -----------------------------------------------------------------------------------
+StageTimings spreadingStageTimings() {
+  StageTimings t;
+  for (const char* stage : kSpreadingStages) t.declare(stage);
+  return t;
+}
+
 SpreadingDetector::SpreadingDetector(SpreadingParams params) : params_(std::move(params)) { params_.validate(); }
 
-SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, SpreadingTimings* ms) const {
+SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, StageTimings* ms) const {
   const SpreadingParams& p = params_;
   if (source.empty()) throw Error("image", "is empty");
   SpreadingInputs in;
-  SpreadingTimings local;
-  SpreadingTimings& t = ms ? *ms : local;
+  StageTimings local;
+  StageTimings& t = ms ? *ms : local;
 
   // Step 1: exposure normalisation, the index maps and thresholds. Every stage below reads the
   // normalised frame; the ratio indices are the same on it as on the source.
@@ -125,7 +131,7 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, Spr
   }
   in.lighting = checkLighting(image, p);
   in.chroma = detail::spreadingChroma(image, p);
-  t.seeds += msSince(t0);
+  t.add("seeds", msSince(t0));
 
   // Step 2: superpixels of the colour bands and the Gabor bank, which does not depend on the
   // superpixels, run as two concurrent tasks (on one thread they run one after the other; each
@@ -163,13 +169,13 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, Spr
   }, 2);
   for (const std::exception_ptr& e : failure)
     if (e) std::rethrow_exception(e);
-  t.segmentation += taskMs[0];
+  t.add("segmentation", taskMs[0]);
   t0 = Clock::now();
   const features::UnstructuredTextureEstimator est(p.texture);
   features::UnstructuredTexture tex = est.fromEnergy(std::move(energy), in.superpixels);
   in.regionTexture = std::move(tex.confidence);
   in.textureConfidence = tex.confidenceMap;
-  t.texture += taskMs[1] + msSince(t0);
+  t.add("texture", taskMs[1] + msSince(t0));
   if (in.rgbOnly) {
     t0 = Clock::now();
     if (p.regionMeanIndex) in.seedIndex = regionMean(in.seedIndex, in.superpixels);
@@ -189,7 +195,7 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, Spr
       }
     }
     in.eUp = in.eLow = std::numeric_limits<double>::quiet_NaN();
-    t.seeds += msSince(t0);
+    t.add("seeds", msSince(t0));
   }
   return in;
 }
@@ -411,11 +417,11 @@ void writeMasks(const cv::Mat& labels, const VegetationSet& veg, const EntryRoun
 
 }  // namespace
 
-SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTimings* ms) const {
+SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, StageTimings* ms) const {
   const SpreadingParams& p = params_;
   SpreadingResult r;
-  SpreadingTimings local;
-  SpreadingTimings& t = ms ? *ms : local;
+  StageTimings local;
+  StageTimings& t = ms ? *ms : local;
   r.rgbOnly = in.rgbOnly;
   r.lighting = in.lighting;
   r.exposureGain = in.exposureGain;
@@ -431,24 +437,24 @@ SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTi
   const ThresholdSchedule schedule = thresholdSchedule(in, rounds);
   const EntryRounds entry = entryRounds(in, schedule, rounds, p.clippedFollowVision);
   VegetationSet veg = seedSet(entry, rounds, labels.size(), r.seedMask);
-  t.seeds += msSince(t0);
+  t.add("seeds", msSince(t0));
 
   t0 = Clock::now();
   const detail::SpreadingGraph g = detail::buildSpreadingGraph(in, p);
   NodePixels nodes = nodePixels(labels, g.nodes, pixelUnit, veg.member);
-  t.visionSpreading += msSince(t0);
+  t.add("vision_spreading", msSince(t0));
 
   std::vector<unsigned char> vbs;
   std::size_t srbsCount = entry.count[0];  // |SRbS_k|, cumulative
   for (int it = 1; it <= rounds; ++it) {
     t0 = Clock::now();
     vbs = detail::visionSpread(g, treeNodes(nodes, p.treeShare), p, r.spreadScaleUsed);  // steps 3–4
-    t.visionSpreading += msSince(t0);
+    t.add("vision_spreading", msSince(t0));
 
     t0 = Clock::now();
     srbsCount += entry.count[static_cast<std::size_t>(it)];
     const double ratio = admitRound(vbs, entry, it, srbsCount, nodes, veg);  // steps 5–7
-    t.spectralSpreading += msSince(t0);
+    t.add("spectral_spreading", msSince(t0));
     r.iterations = it;
     r.etaFinal = in.seedIndex2.empty() ? std::numeric_limits<double>::quiet_NaN()
                                        : static_cast<double>(schedule.eta[static_cast<std::size_t>(it)]);
@@ -459,17 +465,17 @@ SpreadingResult SpreadingDetector::spread(const SpreadingInputs& in, SpreadingTi
 
   t0 = Clock::now();
   writeMasks(labels, veg, entry, vbs, pixelUnit, rounds, r);
-  t.spectralSpreading += msSince(t0);
+  t.add("spectral_spreading", msSince(t0));
   return r;
 }
 
 SpreadingResult SpreadingDetector::detect(const MultispectralImage& image) const {
   const auto start = Clock::now();
-  SpreadingTimings t;
+  StageTimings t = spreadingStageTimings();
   const SpreadingInputs in = prepare(image, &t);
   SpreadingResult r = spread(in, &t);
-  t.total = msSince(start);
-  r.ms = t;
+  t.setTotalMs(msSince(start));
+  r.ms = std::move(t);
   return r;
 }
 

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "sylva/core/error.hpp"
 
@@ -101,6 +102,35 @@ TEST(StageTimings, ScopedStageRecordsOnceAndToleratesNull) {
   ASSERT_EQ(t.stages().size(), 1u);
   { sylva::ScopedStage none(nullptr, "ignored"); }
   EXPECT_EQ(t.stages().size(), 1u);
+}
+
+TEST(StageTimings, MedianPerStageOverTheRunsThatRanIt) {
+  std::vector<StageTimings> runs(3);
+  const double a[] = {5.0, 1.0, 3.0}, total[] = {10.0, 2.0, 7.0};
+  for (int i = 0; i < 3; ++i) {
+    runs[static_cast<std::size_t>(i)].record("a", a[i]);
+    runs[static_cast<std::size_t>(i)].declare("never");
+    runs[static_cast<std::size_t>(i)].setTotalMs(total[i]);
+  }
+  runs[1].record("late", 4.0);  // ran in one run only
+  const StageTimings m = StageTimings::median(runs);
+  ASSERT_EQ(m.stages().size(), 3u);
+  EXPECT_EQ(m.stages()[0].name, "a");
+  EXPECT_EQ(m.stages()[2].name, "late");
+  EXPECT_DOUBLE_EQ(*m.ms("a"), 3.0);
+  EXPECT_DOUBLE_EQ(*m.ms("late"), 4.0);
+  EXPECT_FALSE(m.ran("never"));
+  EXPECT_DOUBLE_EQ(m.totalMs(), 7.0);
+  EXPECT_TRUE(StageTimings::median({}).empty());
+}
+
+TEST(StageTimings, MsObjectIsTheFlatItemShape) {
+  StageTimings t;
+  t.record("seeds", 2.5);
+  t.declare("texture");
+  t.setTotalMs(9.0);
+  const nlohmann::json o = t.toMsObject();
+  EXPECT_EQ(o, (nlohmann::json{{"seeds", 2.5}, {"texture", 0.0}, {"total", 9.0}}));
 }
 
 }  // namespace

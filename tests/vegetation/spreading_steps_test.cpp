@@ -322,7 +322,7 @@ TEST(SpreadingDetector, FindsTheLeafDiscAndIsThreadIndependent) {
   EXPECT_EQ(cv::norm(r1.textureConfidence, r2.textureConfidence, cv::NORM_INF), 0.0);
   EXPECT_EQ(r1.iterations, r2.iterations);
   expectFindsTheDisc(r1.mask);
-  EXPECT_GE(r1.ms.total, r1.ms.segmentation);
+  EXPECT_GE(r1.ms.totalMs(), r1.ms.ms("segmentation").value_or(0.0));
   EXPECT_EQ(r1.lighting, Lighting::Good);
   EXPECT_DOUBLE_EQ(r1.spreadScaleUsed, 2.4);
 }

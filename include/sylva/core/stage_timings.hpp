@@ -13,7 +13,10 @@
 // - append(other): other's stages after ours, in other's order; a name present in both is added
 //   (not-run + not-run stays not-run). The explicit total is kept only if both had one (summed).
 // - toJson(): exactly {"total_ms": T, "stages": [{"name": "...", "ms": m | null}, ...]}; fromJson
-//   reads that shape back (throws sylva::Error(subject, ...) on anything else).
+//   reads that shape back (throws sylva::Error(subject, ...) on anything else). toMsObject():
+//   the flat shape of the older per-item fields, {"<stage>": ms (0 when not run), ..., "total": T}.
+// - median(runs): per stage the median over the runs where it ran (not run in every run stays not
+//   run), stages in first-seen order; the total is the median of the runs' totals.
 // - ScopedStage records the elapsed time since its construction into a StageTimings (or nothing
 //   when given nullptr) when it is destroyed or stop() is called, whichever comes first.
 #pragma once
@@ -54,7 +57,9 @@ class StageTimings {
   void append(const StageTimings& other);
 
   nlohmann::json toJson() const;
+  nlohmann::json toMsObject() const;
   static StageTimings fromJson(const nlohmann::json& j, const std::string& subject);
+  static StageTimings median(const std::vector<StageTimings>& runs);
 
  private:
   const StageTiming* find(std::string_view name) const noexcept;

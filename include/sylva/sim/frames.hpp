@@ -38,6 +38,7 @@
 #include <string>
 #include <vector>
 
+#include "sylva/core/stage_timings.hpp"
 #include "sylva/io/dataset.hpp"
 #include "sylva/sim/camera.hpp"
 #include "sylva/sim/lidar.hpp"
@@ -95,7 +96,8 @@ struct SimulationResult {
   std::vector<io::DatasetItem> items;  // camera frames
   std::filesystem::path manifest;      // empty when no camera frames
   int frames = 0;
-  double renderSeconds = 0.0;
+  // One stage, "render": building the scene, rendering and writing every frame (wall ms).
+  StageTimings timings;
 };
 
 // Called once per frame after the camera and lidar files of that frame are written (other

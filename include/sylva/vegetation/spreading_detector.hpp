@@ -39,6 +39,7 @@
 
 #include "sylva/core/multispectral_image.hpp"
 #include "sylva/core/segmentation.hpp"
+#include "sylva/core/stage_timings.hpp"
 #include "sylva/vegetation/spreading_params.hpp"
 
 // Learning w1, w2 and the thresholds: spreading_training.hpp. The graph of steps 3–4 (for tests):
@@ -46,12 +47,14 @@
 
 namespace sylva::vegetation {
 
-// Milliseconds (wall). The superpixels and the Gabor bank run as two concurrent tasks when
-// OpenCV has 2+ threads, so segmentation + texture can exceed their share of total.
-struct SpreadingTimings {
-  double segmentation = 0, texture = 0, seeds = 0, visionSpreading = 0, spectralSpreading = 0,
-         total = 0;
-};
+// The stages of SpreadingResult::ms (core/stage_timings.hpp), in this order: "segmentation",
+// "texture", "seeds", "vision_spreading", "spectral_spreading"; detect() sets the total to its
+// wall time. Milliseconds (wall). The superpixels and the Gabor bank run as two concurrent tasks
+// when OpenCV has 2+ threads, so segmentation + texture can exceed their share of the total.
+inline constexpr const char* kSpreadingStages[] = {"segmentation", "texture", "seeds", "vision_spreading",
+                                                   "spectral_spreading"};
+// A StageTimings with the spreading stages declared (not run) in their order.
+StageTimings spreadingStageTimings();
 
 struct SpreadingResult {
   cv::Mat mask;              // CV_8UC1, 255 = vegetation (sVeg at the end)
@@ -73,7 +76,7 @@ struct SpreadingResult {
   int undecidedPixels = 0;   // clipped, spectrally undecided pixels
   double tauFinal = 0, etaFinal = 0;  // thresholds of the last step 5 (RGB mode: t, NaN)
   std::vector<double> addedRatio;     // step 7 ratio per iteration
-  SpreadingTimings ms;
+  StageTimings ms;  // kSpreadingStages
 };
 
 // Per-image inputs of the spreading steps, computed once (steps 1–2) — exposed so tests and the
@@ -101,9 +104,9 @@ class SpreadingDetector {
   const SpreadingParams& params() const noexcept { return params_; }
   SpreadingResult detect(const MultispectralImage& image) const;
   // Steps 1–2 only (indices, thresholds, superpixels, texture).
-  SpreadingInputs prepare(const MultispectralImage& image, SpreadingTimings* ms = nullptr) const;
+  SpreadingInputs prepare(const MultispectralImage& image, StageTimings* ms = nullptr) const;
   // Steps 3–7 on prepared inputs.
-  SpreadingResult spread(const SpreadingInputs& in, SpreadingTimings* ms = nullptr) const;
+  SpreadingResult spread(const SpreadingInputs& in, StageTimings* ms = nullptr) const;
 
  private:
   SpreadingParams params_;
