@@ -8,6 +8,9 @@
 // drift apart.
 #include <cstdio>
 
+#include "sylva/features/texture.hpp"
+#include "sylva/segmentation/graph_segmentation.hpp"
+#include "sylva/spectral/indices.hpp"
 #include "sylva/terrain/lalonde_classifier.hpp"
 #include "sylva/terrain/structure_classifier.hpp"
 #include "sylva/vegetation/spreading_detector.hpp"
@@ -17,7 +20,15 @@ int main() {
   std::printf("Structure classifier (`StructureClassifierParams`, model documents' `features` = `structure.features`):\n\n%s\n",
               StructureClassifierParams::table().markdownTable("structure").c_str());
   std::printf("Lalonde baseline (`LalondeParams`):\n\n%s\n", LalondeParams::table().markdownTable("lalonde").c_str());
-  std::printf("Spreading detector (`SpreadingParams`, parameter files and `--set spreading.KEY=VALUE`):\n\n%s",
+  std::printf("Spreading detector (`SpreadingParams`, parameter files and `--set spreading.KEY=VALUE`):\n\n%s\n",
               sylva::vegetation::SpreadingParams::table().markdownTable("spreading").c_str());
+  std::printf("Vegetation indices (`spectral::IndexParams`):\n\n%s\n",
+              sylva::spectral::IndexParams::table().markdownTable("index").c_str());
+  std::printf("Gabor bank (`features::GaborBankParams`):\n\n%s\n",
+              sylva::features::GaborBankParams::table().markdownTable("gabor").c_str());
+  std::printf("Unstructured texture (`features::UnstructuredTextureParams`):\n\n%s\n",
+              sylva::features::UnstructuredTextureParams::table().markdownTable("texture").c_str());
+  std::printf("Image-grid segmentation (`segmentation::ImageParams`):\n\n%s",
+              sylva::segmentation::ImageParams::table().markdownTable("segmentation").c_str());
   return 0;
 }

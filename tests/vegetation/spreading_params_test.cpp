@@ -35,6 +35,19 @@ TEST(SpreadingParamTable, MethodsDocHoldsTheDeclaredTable) {
   EXPECT_NE(table.find("| `spreading.segmentation.k` | 100 |"), std::string::npos) << table;
 }
 
+// The member structs' own tables (which the spreading table nests) are documented with their
+// modules in docs/methods.md.
+TEST(SpreadingParamTable, MethodsDocHoldsTheNestedModulesTables) {
+  std::ifstream in(test::sourceDir() / "docs/methods.md");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  for (const std::string& table :
+       {spectral::IndexParams::table().markdownTable("index"), features::GaborBankParams::table().markdownTable("gabor"),
+        features::UnstructuredTextureParams::table().markdownTable("texture"),
+        segmentation::ImageParams::table().markdownTable("segmentation")})
+    EXPECT_NE(ss.str().find(table), std::string::npos) << "regenerate with build/bin/sylva_param_tables:\n" << table;
+}
+
 TEST(SpreadingParamTable, NestedErrorsNameTheWholePath) {
   SpreadingParams p;
   p.texture.bank.kernelSize = 4;
