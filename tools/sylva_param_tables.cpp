@@ -9,6 +9,7 @@
 #include <cstdio>
 
 #include "sylva/features/texture.hpp"
+#include "sylva/ml/grid_search.hpp"
 #include "sylva/segmentation/graph_segmentation.hpp"
 #include "sylva/spectral/indices.hpp"
 #include "sylva/terrain/lalonde_classifier.hpp"
@@ -28,7 +29,9 @@ int main() {
               sylva::features::GaborBankParams::table().markdownTable("gabor").c_str());
   std::printf("Unstructured texture (`features::UnstructuredTextureParams`):\n\n%s\n",
               sylva::features::UnstructuredTextureParams::table().markdownTable("texture").c_str());
-  std::printf("Image-grid segmentation (`segmentation::ImageParams`):\n\n%s",
+  std::printf("Image-grid segmentation (`segmentation::ImageParams`):\n\n%s\n",
               sylva::segmentation::ImageParams::table().markdownTable("segmentation").c_str());
+  std::printf("SVM grid search (`ml::GridSearchParams`):\n\n%s",
+              sylva::ml::GridSearchParams::table().markdownTable("gridSearch").c_str());
   return 0;
 }

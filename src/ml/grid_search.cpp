@@ -109,17 +109,32 @@ std::vector<double> Log2Axis::values() const {
   return v;
 }
 
-void GridSearchParams::validate() const {
-  auto axis = [](const Log2Axis& a, const char* name) {
-    if (!std::isfinite(a.begin) || !std::isfinite(a.end) || !(a.step > 0) || a.end < a.begin ||
-        std::abs(a.begin) > 100 || std::abs(a.end) > 100)
-      throw Error(std::string("gridSearch.") + name,
-                  "needs finite exponents |e| <= 100 with begin <= end and step > 0");
-  };
-  axis(log2C, "log2C");
-  axis(log2Gamma, "log2Gamma");
-  if (folds < 2) throw Error("gridSearch.folds", "must be >= 2");
+const ParamTable<Log2Axis>& Log2Axis::table() {
+  static const ParamTable<Log2Axis> t =
+      ParamTable<Log2Axis>()
+          .real("begin", &Log2Axis::begin, Bounds::between(-100, 100), "first exponent")
+          .real("end", &Log2Axis::end, Bounds::between(-100, 100), "last exponent (>= begin)")
+          .real("step", &Log2Axis::step, Bounds::above(0), "exponent step")
+          .rule("end", [](const Log2Axis& a) { return a.end >= a.begin; }, "must be >= begin");
+  return t;
 }
+
+const ParamTable<GridSearchParams>& GridSearchParams::table() {
+  using P = GridSearchParams;
+  static const ParamTable<P> t =
+      ParamTable<P>()
+          .nested("log2C", &P::log2C, Log2Axis::table())
+          .nested("log2Gamma", &P::log2Gamma, Log2Axis::table())
+          .integer("folds", &P::folds, Bounds::atLeast(2), "cross-validation folds")
+          .integer("seed", &P::seed, Bounds::any(), "fold assignment seed")
+          .choice("metric", &P::metric,
+                  {{"accuracy", CvMetric::Accuracy}, {"balanced_accuracy", CvMetric::BalancedAccuracy}},
+                  "cross-validation score")
+          .flag("parallel", &P::parallel, "evaluate grid points in parallel (same result)");
+  return t;
+}
+
+void GridSearchParams::validate() const { table().validate(*this, "gridSearch"); }
 
 std::vector<int> stratifiedFolds(const std::vector<int>& labels, int classCount, int folds,
                                  std::uint64_t seed) {

@@ -2,12 +2,16 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "synthetic.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/ml/grid_search.hpp"
+#include "test_data.hpp"
 
 using namespace sylva;
 using namespace sylva::ml;
@@ -89,4 +93,40 @@ TEST(GridSearch, CrossValidationSeparatesGoodFromBadKernels) {
   GridSearchParams bad;
   bad.folds = 1;
   EXPECT_THROW(gridSearchSvm(d, rbf, bad), Error);
+}
+
+TEST(GridSearchParams, TableValidatesAndNamesTheAxisField) {
+  auto subjectOf = [](const GridSearchParams& g) {
+    try {
+      g.validate();
+    } catch (const Error& e) {
+      return e.subject();
+    }
+    return std::string("(valid)");
+  };
+  GridSearchParams g;
+  EXPECT_EQ(subjectOf(g), "(valid)");
+  g.log2C.end = g.log2C.begin - 1;
+  EXPECT_EQ(subjectOf(g), "gridSearch.log2C.end");
+  g = {};
+  g.log2Gamma.step = 0;
+  EXPECT_EQ(subjectOf(g), "gridSearch.log2Gamma.step");
+  g = {};
+  g.folds = 1;
+  EXPECT_EQ(subjectOf(g), "gridSearch.folds");
+  // --set style overrides and JSON come from the same table.
+  GridSearchParams h;
+  GridSearchParams::table().set(h, "log2C.step", "1", "gridSearch");
+  GridSearchParams::table().set(h, "metric", "accuracy", "gridSearch");
+  EXPECT_DOUBLE_EQ(h.log2C.step, 1.0);
+  EXPECT_EQ(h.metric, CvMetric::Accuracy);
+  GridSearchParams back;
+  GridSearchParams::table().readJson(back, GridSearchParams::table().toJson(h), "gridSearch");
+  EXPECT_EQ(GridSearchParams::table().toJson(back), GridSearchParams::table().toJson(h));
+  // docs/methods.md holds the declared table (build/bin/sylva_param_tables prints it).
+  std::ifstream in(test::sourceDir() / "docs/methods.md");
+  std::stringstream doc;
+  doc << in.rdbuf();
+  const std::string table = GridSearchParams::table().markdownTable("gridSearch");
+  EXPECT_NE(doc.str().find(table), std::string::npos) << table;
 }

@@ -21,6 +21,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "sylva/core/param_table.hpp"
 #include "sylva/ml/training_set.hpp"
 #include "sylva/ml/svm.hpp"
 
@@ -31,6 +32,7 @@ enum class CvMetric { BalancedAccuracy, Accuracy };
 struct Log2Axis {
   double begin = 0, end = 0, step = 1;  // exponents: begin, begin + step, ... <= end
   std::vector<double> values() const;   // 2^e for each exponent
+  static const ParamTable<Log2Axis>& table();  // |exponents| <= 100, begin <= end, step > 0
 };
 
 struct GridSearchParams {
@@ -40,7 +42,8 @@ struct GridSearchParams {
   std::uint64_t seed = 1;
   CvMetric metric = CvMetric::BalancedAccuracy;
   bool parallel = true;
-  void validate() const;  // throws sylva::Error("gridSearch.<field>", ...)
+  void validate() const;  // throws sylva::Error("gridSearch.<field>", ...), e.g. "gridSearch.log2C.step"
+  static const ParamTable<GridSearchParams>& table();  // core/param_table.hpp
 };
 
 struct GridPoint {
