@@ -243,6 +243,11 @@ EntryRounds entryRounds(const SpreadingInputs& in, const ThresholdSchedule& s, i
   EntryRounds e{std::vector<std::uint16_t>(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols)),
                 std::vector<std::size_t>(static_cast<std::size_t>(rounds) + 2, 0)};
   const bool two = !in.seedIndex2.empty();
+  // Raw pointers held in locals: the 8-bit loads below may alias anything, so members would be
+  // reloaded on every pixel.
+  const float* tauK = s.tau.data();
+  const float* etaK = s.eta.data();
+  std::size_t* count = e.count.data();
   for (int y = 0; y < rows; ++y) {
     const float* a = in.seedIndex.ptr<float>(y);
     const float* b = two ? in.seedIndex2.ptr<float>(y) : nullptr;
@@ -251,7 +256,7 @@ EntryRounds entryRounds(const SpreadingInputs& in, const ThresholdSchedule& s, i
     for (int x = 0; x < cols; ++x) {
       const float va = a[x], vb = b ? b[x] : 0.0f;
       auto passes = [&](int k) {
-        return va >= s.tau[static_cast<std::size_t>(k)] && (!b || vb >= s.eta[static_cast<std::size_t>(k)]);
+        return va >= tauK[k] && (!b || vb >= etaK[k]);
       };
       int k = rounds + 1;
       if (passes(rounds)) {  // binary search for the first passing round (monotone in k)
@@ -264,7 +269,7 @@ EntryRounds entryRounds(const SpreadingInputs& in, const ThresholdSchedule& s, i
       }
       if (und && und[x]) k = clippedFollowVision ? 1 : rounds + 1;
       out[x] = static_cast<std::uint16_t>(k);
-      ++e.count[static_cast<std::size_t>(k)];
+      ++count[k];
     }
   }
   return e;
@@ -282,17 +287,23 @@ VegetationSet seedSet(const EntryRounds& e, int rounds, cv::Size size, cv::Mat& 
   const std::size_t npix = e.enter.size(), cols = static_cast<std::size_t>(size.width);
   VegetationSet v{std::vector<unsigned char>(npix, 0), std::vector<std::uint16_t>(npix, static_cast<std::uint16_t>(rounds + 1)), 0};
   seedMask.create(size, CV_8U);
+  std::size_t seeds = 0;
   for (int y = 0; y < size.height; ++y) {
+    // Row pointers in locals (8-bit stores may alias the vectors' members).
     unsigned char* o = seedMask.ptr<unsigned char>(y);
     const std::size_t row = static_cast<std::size_t>(y) * cols;
+    const std::uint16_t* enter = e.enter.data() + row;
+    unsigned char* member = v.member.data() + row;
+    std::uint16_t* joined = v.joined.data() + row;
     for (std::size_t x = 0; x < cols; ++x) {
-      const bool seed = e.enter[row + x] == 0;
+      const bool seed = enter[x] == 0;
       o[x] = seed ? 255 : 0;
-      v.member[row + x] = seed;
-      v.count += seed;
-      if (seed) v.joined[row + x] = 0;
+      member[x] = seed;
+      seeds += seed;
+      if (seed) joined[x] = 0;
     }
   }
+  v.count = seeds;
   return v;
 }
 
