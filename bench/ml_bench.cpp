@@ -29,6 +29,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/ml.hpp>
 
+#include "sylva/io/atomic_write.hpp"
 #include "sylva/ml/forest.hpp"
 #include "sylva/ml/svm.hpp"
 
@@ -68,18 +69,17 @@ struct Fixture {
     forest.train(train);
     const auto path = std::filesystem::temp_directory_path() /
                       ("sylva_ml_bench_" + std::to_string(::getpid()) + ".svm");
-    svm.save(path);
+    // ml writes no files: the model documents are written here (libsvm and OpenCV read files).
+    sylva::io::writeFileAtomic(path, svm.toFiles(path.filename().string()).model);
     ref = svm_load_model(path.c_str());
     std::filesystem::remove(path);
-    std::filesystem::remove(path.string() + ".json");
-    forest.save(path.string() + ".yml");
+    sylva::io::writeFileAtomic(path.string() + ".yml", forest.toFiles(path.filename().string() + ".yml").model);
     {
       cv::FileStorage fs(path.string() + ".yml", cv::FileStorage::READ);
       rtrees = cv::ml::RTrees::create();
       rtrees->read(fs["forest"]);
     }
     std::filesystem::remove(path.string() + ".yml");
-    std::filesystem::remove(path.string() + ".yml.json");
     forest.scaler().transform(probe.features).convertTo(forestSamples, CV_32F);
     const cv::Mat scaled = svm.scaler().transform(probe.features);
     nodes.reserve(static_cast<std::size_t>(scaled.rows) * (kDims + 1));

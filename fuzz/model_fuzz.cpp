@@ -30,11 +30,6 @@ namespace {
 namespace fs = std::filesystem;
 using namespace sylva::ml;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 struct Models {
   std::string svmSide, svmModel, forestSide, forestModel;
 };
@@ -69,14 +64,9 @@ const Models& models() {
     fp.maxDepth = 3;
     ForestClassifier forest(fp);
     forest.train(d);
-    const fs::path dir = fs::temp_directory_path() / ("sylva_model_fuzz_" + std::to_string(::getpid()));
-    fs::create_directories(dir);
-    svm.save(dir / "m.svm");
-    forest.save(dir / "m.yml");
-    Models out{slurp(dir / "m.svm.json"), slurp(dir / "m.svm"), slurp(dir / "m.yml.json"),
-               slurp(dir / "m.yml")};
-    fs::remove_all(dir);
-    return out;
+    // The model documents in memory (ml writes no files).
+    const Classifier::Files s = svm.toFiles("m.svm"), f = forest.toFiles("m.yml");
+    return Models{s.sidecar, s.model, f.sidecar, f.model};
   }();
   return m;
 }

@@ -12,7 +12,6 @@
 #include <nlohmann/json.hpp>
 
 #include "sylva/core/error.hpp"
-#include "sylva/io/atomic_write.hpp"
 #include "sylva/ml/forest.hpp"
 #include "sylva/ml/svm.hpp"
 
@@ -225,15 +224,6 @@ Classifier::Files Classifier::toFiles(const std::string& modelFileName) const {
                {"model_fnv1a64", fnv1a64(f.model)}};
   f.sidecar = side.dump(2) + "\n";
   return f;
-}
-
-void Classifier::save(const fs::path& path) const {
-  if (!trained()) throw Error(path.string(), "cannot save an untrained classifier");
-  const Files f = toFiles(path.filename().string());
-  // Model first, sidecar second: a crash in between leaves a sidecar whose checksum no longer
-  // matches, which the loader reports instead of loading a mismatched pair.
-  io::writeFileAtomic(path, f.model);
-  io::writeFileAtomic(fs::path(path.string() + ".json"), f.sidecar);
 }
 
 std::unique_ptr<Classifier> loadClassifierFromBytes(const std::string& sidecar,

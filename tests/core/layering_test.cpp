@@ -27,8 +27,8 @@ namespace {
 namespace fs = std::filesystem;
 
 // Method modules (they compute on data handed to them; documents are read and written by io or
-// the CLI). ml, synth and sim still write their own files (model files, generated scenes) and are
-// not in this list; see docs/architecture.md "Layers".
+// the CLI). synth and sim still write their own files (generated scenes) and ml reads model files,
+// so they are not in this list; see docs/architecture.md "Layers".
 const std::set<std::string> kFileFreeModules = {"spectral", "segmentation", "features", "calibration",
                                                 "vegetation", "terrain",    "depth",    "eval"};
 

@@ -9,6 +9,7 @@
 #include "synthetic.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/ml/forest.hpp"
+#include "classifier_files.hpp"
 
 using namespace sylva;
 using namespace sylva::ml;
@@ -104,7 +105,7 @@ TEST(Forest, VotesEqualOpenCVsOwnGetVotes) {
   forest.train(d);
   const auto path = std::filesystem::temp_directory_path() /
                     ("sylva_forest_votes_" + std::to_string(::getpid()) + ".yml");
-  forest.save(path);
+  test::saveClassifier(forest, path);
   cv::FileStorage fs(path.string(), cv::FileStorage::READ);
   auto rt = cv::ml::RTrees::create();
   rt->read(fs["forest"]);
@@ -152,7 +153,7 @@ TEST(Forest, FlatForestEqualsOpenCVWithAnAbsentClass) {
   const TrainingSet probe = test::blobs({{0.f, 0.f}, {2.f, 0.f}}, {400, 400}, 1.2f, 4, 47);
   const auto path = std::filesystem::temp_directory_path() /
                     ("sylva_forest_absent_" + std::to_string(::getpid()) + ".yml");
-  forest.save(path);
+  test::saveClassifier(forest, path);
   cv::FileStorage fs(path.string(), cv::FileStorage::READ);
   auto rt = cv::ml::RTrees::create();
   rt->read(fs["forest"]);

@@ -12,6 +12,7 @@
 #include "sylva/core/error.hpp"
 #include "sylva/ml/forest.hpp"
 #include "sylva/ml/svm.hpp"
+#include "classifier_files.hpp"
 
 namespace fs = std::filesystem;
 using namespace sylva;
@@ -89,7 +90,7 @@ TEST_F(ModelFile, SvmRoundTripsExactlyForEveryStrategy) {
         rule.fallback = 0;
         svm.setDecisionRule(rule);
         const fs::path path = dir_ / "model.svm";
-        svm.save(path);
+        test::saveClassifier(svm, path);
         ASSERT_TRUE(fs::exists(fs::path(path.string() + ".json")));
         const auto loaded = loadClassifier(path);
         ASSERT_EQ(std::string(loaded->kind()), "svm");
@@ -99,7 +100,7 @@ TEST_F(ModelFile, SvmRoundTripsExactlyForEveryStrategy) {
         EXPECT_EQ(loaded->scoreKind(), svm.scoreKind());
         expectSamePredictions(svm, *loaded, probe_.features);
         // Loaded -> saved again gives the same bytes.
-        loaded->save(dir_ / "again.svm");
+        test::saveClassifier(*loaded, dir_ / "again.svm");
         EXPECT_EQ(slurp(path), slurp(dir_ / "again.svm"));
       }
 }
@@ -111,7 +112,7 @@ TEST_F(ModelFile, ForestRoundTripsExactly) {
   ForestClassifier forest(p);
   forest.train(train_);
   const fs::path path = dir_ / "model.yml";
-  forest.save(path);
+  test::saveClassifier(forest, path);
   const auto loaded = loadClassifier(path);
   ASSERT_EQ(std::string(loaded->kind()), "forest");
   expectSamePredictions(forest, *loaded, probe_.features);
@@ -125,7 +126,7 @@ TEST_F(ModelFile, DamagedFilesGiveCleanErrors) {
   SvmClassifier svm;
   svm.train(train_);
   const fs::path path = dir_ / "m.svm", side = dir_ / "m.svm.json";
-  svm.save(path);
+  test::saveClassifier(svm, path);
   const std::string model = slurp(path), sidecar = slurp(side);
 
   fs::remove(side);
@@ -180,7 +181,7 @@ TEST_F(ModelFile, DamagedFilesGiveCleanErrors) {
   // A forest sidecar pointing at SVM text.
   ForestClassifier forest(withTrees(5));
   forest.train(train_);
-  forest.save(dir_ / "f.yml");
+  test::saveClassifier(forest, dir_ / "f.yml");
   spit(dir_ / "f.yml", model);
   auto fj = nlohmann::json::parse(slurp(dir_ / "f.yml.json"));
   fj.erase("model_bytes");
@@ -191,6 +192,6 @@ TEST_F(ModelFile, DamagedFilesGiveCleanErrors) {
 
 TEST_F(ModelFile, UntrainedSaveIsAnError) {
   SvmClassifier svm;
-  EXPECT_THROW(svm.save(dir_ / "x.svm"), Error);
+  EXPECT_THROW(test::saveClassifier(svm, dir_ / "x.svm"), Error);
   EXPECT_FALSE(fs::exists(dir_ / "x.svm"));
 }

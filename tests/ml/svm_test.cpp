@@ -7,6 +7,7 @@
 #include "synthetic.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/ml/svm.hpp"
+#include "classifier_files.hpp"
 
 namespace fs = std::filesystem;
 using namespace sylva;
@@ -141,7 +142,7 @@ TEST(Svm, MatchesLibsvmsOwnPredictorOnTheSavedModel) {
     SvmClassifier svm(p);
     svm.train(train);
     const fs::path path = dir / "m.svm";
-    svm.save(path);
+    test::saveClassifier(svm, path);
     svm_model* ref = svm_load_model(path.c_str());
     ASSERT_NE(ref, nullptr);
     const cv::Mat scaled = svm.scaler().transform(probe.features);

@@ -22,6 +22,7 @@
 #include "sylva/io/range_image.hpp"
 #include "sylva/terrain/structure_classifier.hpp"
 #include "test_data.hpp"
+#include "classifier_files.hpp"
 
 using namespace sylva;
 using namespace sylva::terrain;
@@ -214,7 +215,7 @@ TEST(StructureGrid, RellisSectorSplitFloorAndForestEqualsOpenCV) {
 
   // The flat forest against OpenCV's own vote count, on these real features.
   const auto path = std::filesystem::temp_directory_path() / ("sylva_grid_forest_" + std::to_string(::getpid()) + ".yml");
-  sc.model().save(path);
+  test::saveClassifier(sc.model(), path);
   cv::FileStorage fs(path.string(), cv::FileStorage::READ);
   auto rt = cv::ml::RTrees::create();
   rt->read(fs["forest"]);

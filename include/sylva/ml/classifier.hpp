@@ -16,13 +16,13 @@
 // Ties go to the lowest class index (libsvm's voting rule). Priors for probabilistic scores:
 // scale[k] = targetPrior[k] / trainingFrequency[k] is the Bayes prior shift (see withPriorShift).
 //
-// Model files: save(path) writes the model (libsvm text for the SVM, OpenCV FileStorage YAML for
-// the forest) to `path` and a JSON sidecar to `path + ".json"` (docs/formats.md "Model files"),
-// both atomically. loadClassifier(path) reads the sidecar, dispatches on its "kind" and throws
+// Model files: toFiles(name) gives the model (libsvm text for the SVM, OpenCV FileStorage YAML for
+// the forest) and its JSON sidecar (docs/formats.md "Model files") as bytes; io / the CLI write
+// them to `path` and `path + ".json"`. loadClassifier(path) reads the sidecar, dispatches on its "kind" and throws
 // sylva::Error(path, ...) on a missing sidecar, a wrong "format", a checksum mismatch, or a
 // malformed / truncated model.
 //
-// Thread safety: const methods (predict, predictScores, save) are safe to call concurrently;
+// Thread safety: const methods (predict, predictScores, toFiles) are safe to call concurrently;
 // train and setDecisionRule are not.
 #pragma once
 
@@ -103,16 +103,15 @@ class Classifier {
   virtual ScoreKind scoreKind() const = 0;
   virtual const char* kind() const noexcept = 0;  // "svm" | "forest"
 
-  // The two files save() writes, in memory: the model bytes and the sidecar document, which
-  // names the model file `modelFileName` (a file name, no folder). Throws sylva::Error if untrained.
+  // The model document: the model bytes and the sidecar document, which names the model file
+  // `modelFileName` (a file name, no folder). ml writes no files: the caller writes the model, then
+  // the sidecar as `<model>.json` (the CLI through io::AtomicFileSet). Throws sylva::Error if
+  // untrained.
   struct Files {
     std::string model;
     std::string sidecar;  // JSON text, as loadClassifierFromBytes reads it
   };
   Files toFiles(const std::string& modelFileName) const;
-
-  // Writes `path` and `path + ".json"` atomically. Throws sylva::Error if untrained or on I/O.
-  void save(const std::filesystem::path& path) const;
 
  protected:
   Classifier() = default;
