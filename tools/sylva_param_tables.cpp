@@ -3,17 +3,21 @@
 //
 //   build/bin/sylva_param_tables
 //
-// tests/terrain/param_docs_test.cpp and tests/vegetation/spreading_params_test.cpp check that the
-// docs hold exactly this text, so the table in the docs, validate(), JSON, --set and help cannot
-// drift apart.
+// tests/terrain/param_docs_test.cpp, tests/calibration/param_docs_test.cpp,
+// tests/vegetation/spreading_params_test.cpp and tests/ml/grid_search_test.cpp check that the docs
+// hold exactly this text, so the table in the docs, validate(), JSON, --set and help cannot drift
+// apart.
 #include <cstdio>
 
+#include "sylva/calibration/coarse_calibration.hpp"
+#include "sylva/calibration/projection.hpp"
 #include "sylva/features/texture.hpp"
 #include "sylva/ml/grid_search.hpp"
 #include "sylva/segmentation/graph_segmentation.hpp"
 #include "sylva/spectral/indices.hpp"
 #include "sylva/terrain/lalonde_classifier.hpp"
 #include "sylva/terrain/structure_classifier.hpp"
+#include "sylva/vegetation/fusion_classifier.hpp"
 #include "sylva/vegetation/spreading_detector.hpp"
 
 int main() {
@@ -33,5 +37,11 @@ int main() {
               sylva::segmentation::ImageParams::table().markdownTable("segmentation").c_str());
   std::printf("SVM grid search (`ml::GridSearchParams`):\n\n%s",
               sylva::ml::GridSearchParams::table().markdownTable("gridSearch").c_str());
+  std::printf("\nProjection (`calibration::ProjectionParams`):\n\n%s",
+              sylva::calibration::ProjectionParams::table().markdownTable("projection").c_str());
+  std::printf("\nCoarse calibration (`calibration::CoarseCalibrationParams`):\n\n%s",
+              sylva::calibration::CoarseCalibrationParams::table().markdownTable("coarse").c_str());
+  std::printf("\nFusion classifier (`vegetation::FusionParams`):\n\n%s",
+              sylva::vegetation::FusionParams::table().markdownTable("fusion").c_str());
   return 0;
 }

@@ -26,6 +26,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 
 #include "sylva/core/stage_timings.hpp"
 
@@ -89,6 +90,10 @@ class RunReport {
 
 // {"total_ms": totalMs, "stages": [{"name", "ms" | null}]} (StageTimings::toJson with that total).
 nlohmann::json timingsJson(double totalMs, StageTimings stages);
+
+// Statistics of a float map for a report: {"finite_fraction", "min", "max", "mean"} over its finite
+// values; min / max / mean are null when no value is finite.
+nlohmann::json finiteStatistics(const cv::Mat& floatMap);
 
 // "2026-12-21T13:05:00Z" (now, UTC).
 std::string utcTimestamp();

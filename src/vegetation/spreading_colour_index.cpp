@@ -44,7 +44,7 @@ double logMedianSum(const MultispectralImage& img) {
 }  // namespace
 
 cv::Mat colourIndex(const MultispectralImage& image, const ColourIndexWeights& w) {
-  if (!detail::hasRgbBands(image)) throw Error("image", "the colour index needs red, green and blue");
+  if (!image.hasRgb()) throw Error("image", "the colour index needs red, green and blue");
   const double logMed = logMedianSum(image);
   cv::Mat out(image.size(), CV_32F);
   const cv::Mat& valid = image.validMask();
@@ -76,7 +76,7 @@ ColourIndexLearningResult learnColourIndex(const LabelledImages& samples, int st
     const LabelledImage sample = samples.load(s);
     if (sample.truth.empty()) throw Error("dataset", "item " + sample.id + " has no truth mask");
     const MultispectralImage& img = sample.image;
-    if (!detail::hasRgbBands(img)) throw Error(sample.id, "the colour index needs red, green and blue");
+    if (!img.hasRgb()) throw Error(sample.id, "the colour index needs red, green and blue");
     const cv::Mat& truth = sample.truth;
     if (truth.type() != CV_8UC1 || truth.size() != img.size())
       throw Error(sample.id, "the truth mask must be 8-bit, one channel, of the image's size");

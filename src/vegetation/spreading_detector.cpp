@@ -105,7 +105,7 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, Sta
   SeedSource src = p.seedSource;
   if (src == SeedSource::Auto)
     src = (source.has(Band::Red) && source.has(Band::Nir)) ? SeedSource::NdviMndvi : SeedSource::RgbIndex;
-  if (src == SeedSource::RgbIndex && !detail::hasRgbBands(source))
+  if (src == SeedSource::RgbIndex && !source.hasRgb())
     throw Error("image", "the spreading detector needs red + nir, or red + green + blue for the RGB-only mode");
   const ExposureNormalised exposure = normaliseExposure(source, p, src == SeedSource::RgbIndex);
   const MultispectralImage& image = exposure.image;
@@ -138,12 +138,12 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, Sta
   // task's arithmetic is the same either way, so the results do not depend on the thread count).
   // Then the region part of the texture (T_d against each superpixel's orientation, T_R).
   std::vector<Band> segBands;
-  if (detail::hasRgbBands(image))
+  if (image.hasRgb())
     segBands = {Band::Red, Band::Green, Band::Blue};
   else
     segBands = image.bands();
   TextureBand tb = p.textureBand;
-  if (tb == TextureBand::Auto) tb = detail::hasRgbBands(image) || !image.has(Band::Nir) ? TextureBand::VisibleGrey : TextureBand::Nir;
+  if (tb == TextureBand::Auto) tb = image.hasRgb() || !image.has(Band::Nir) ? TextureBand::VisibleGrey : TextureBand::Nir;
   if (tb == TextureBand::Nir && !image.has(Band::Nir))
     throw Error("spreading.textureBand", "nir texture needs the nir band, which the image lacks");
   const cv::Mat gray = tb == TextureBand::Nir ? features::textureGray(image, Band::Nir) : features::textureGray(image);

@@ -42,9 +42,9 @@ std::vector<cv::Mat> helmert(const std::vector<cv::Mat>& planes) {
 
 std::vector<cv::Mat> spreadingChroma(const MultispectralImage& img, const SpreadingParams& p) {
   ColourSpace cs = p.colourSpace;
-  if (cs == ColourSpace::Auto) cs = hasRgbBands(img) ? ColourSpace::Opponent : ColourSpace::VisibleAndNir;
+  if (cs == ColourSpace::Auto) cs = img.hasRgb() ? ColourSpace::Opponent : ColourSpace::VisibleAndNir;
   if (cs == ColourSpace::Opponent) {
-    if (!hasRgbBands(img))
+    if (!img.hasRgb())
       throw Error("spreading.colourSpace", "opponent colour (eq. 6.2) needs red, green and blue");
     const features::OpponentImage o = features::opponentSpreading(img);
     return {o.o1, o.o2};

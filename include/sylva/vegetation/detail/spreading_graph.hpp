@@ -12,10 +12,6 @@
 
 namespace sylva::vegetation::detail {
 
-inline bool hasRgbBands(const MultispectralImage& img) {
-  return img.has(Band::Red) && img.has(Band::Green) && img.has(Band::Blue);
-}
-
 // The spreading graph (nodes with features, CSR adjacency), as the vision-based step sees it.
 struct SpreadingGraph {
   int nodes = 0;
