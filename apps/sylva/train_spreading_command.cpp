@@ -34,7 +34,8 @@
 #include "sylva/core/error.hpp"
 #include "sylva/io/atomic_write.hpp"
 #include "sylva/io/dataset.hpp"
-#include "sylva/vegetation/spreading_detector.hpp"
+#include "sylva/io/labelled_images.hpp"
+#include "sylva/vegetation/spreading_training.hpp"
 
 namespace sylva::cli {
 
@@ -82,7 +83,8 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
   const bool fileOut = deprecatedFileOut(o.out, "train spreading", "params.json");
   if (!fileOut) prepareOutputFolder(o.out, o.rerun, "train spreading");
   const auto start = std::chrono::steady_clock::now();
-  vegetation::applyOverrides(p, o.sets);
+  applySetEntries(p, vegetation::SpreadingParams::table(), "spreading", o.sets);
+  p.validate();
   if (o.split != "all" && o.split != "even" && o.split != "odd")
     throw Error("--split", "must be all, even or odd, got '" + o.split + "'");
   const io::Dataset ds = io::openDataset(o.dataset);
@@ -93,6 +95,8 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
     if (!o.layout.empty()) item.layout = canonicalLayout(o.layout);
     items.push_back(std::move(item));
   }
+  // The learners take labelled images, never files: io adapts the dataset's items.
+  const LabelledImages samples = io::labelledImages(items);
   if (!ctx.quiet)
     std::fprintf(stderr, "train spreading: %zu item(s) of %s (split %s)\n", items.size(), ds.spec.c_str(),
                  o.split.c_str());
@@ -122,12 +126,12 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
   const auto announce = [&](const std::string& what) {
     if (!ctx.quiet) std::fprintf(stderr, "train spreading [%d/%d] %s ...\n", ++stage, stages, what.c_str());
   };
-  std::vector<std::pair<std::string, std::optional<double>>> stageMs;
+  StageTimings stageMs;
   auto t = std::chrono::steady_clock::now();
   // The RGB-only colour index first: the weights' triples and the threshold grid are read on it.
   if (learnIndex) {
     announce("learning the RGB-only colour index (Fisher LDA of r, g, relative brightness) from " + std::to_string(items.size()) + " item(s)");
-    const vegetation::ColourIndexLearningResult r = vegetation::learnColourIndex(items);
+    const vegetation::ColourIndexLearningResult r = vegetation::learnColourIndex(samples);
     p.rgbColourIndex = true;
     p.colourIndex = r.weights;
     p.validate();
@@ -140,16 +144,16 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
     if (!ctx.quiet)
       std::fprintf(stderr, "train spreading: colour index %.3f r %+.3f g %+.3f ln(S/S_med) - %.3f (%zu plant, %zu background samples)\n",
                    r.weights.r, r.weights.g, r.weights.brightness, r.weights.bias, r.plantSamples, r.backgroundSamples);
-    stageMs.emplace_back("colour_index", millisecondsSince(t));
+    stageMs.record("colour_index", millisecondsSince(t));
     t = std::chrono::steady_clock::now();
   } else {
-    stageMs.emplace_back("colour_index", std::nullopt);
+    stageMs.declare("colour_index");
   }
   if (learnWeights) {
     announce("learning w1, w2 (eq. 6.17) from the parent-rule triples of " + std::to_string(items.size()) + " item(s)");
     vegetation::WeightLearningOptions wl;
     wl.step = o.step;
-    const vegetation::WeightLearningResult r = vegetation::learnSpreadingWeights(items, p, wl);
+    const vegetation::WeightLearningResult r = vegetation::learnSpreadingWeights(samples, p, wl);
     p.w1 = r.w1;
     p.w2 = r.w2;
     p.validate();
@@ -164,10 +168,10 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
     if (!ctx.quiet)
       std::fprintf(stderr, "train spreading: w1 %.3f w2 %.3f (balanced constraint score %.4f over %zu + %zu triples)\n",
                    r.w1, r.w2, r.score, r.positives, r.negatives);
-    stageMs.emplace_back("weights", millisecondsSince(t));
+    stageMs.record("weights", millisecondsSince(t));
     t = std::chrono::steady_clock::now();
   } else {
-    stageMs.emplace_back("weights", std::nullopt);
+    stageMs.declare("weights");
   }
   if (learnThresholds) {
     vegetation::ThresholdLearningOptions tl;
@@ -180,7 +184,7 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
                                         : vegetation::ThresholdCriterion::BalancedRate;
     announce("threshold grid search (the whole detector per candidate and item, " + std::to_string(items.size()) +
              " item(s))");
-    const vegetation::ThresholdLearningResult r = vegetation::learnSpreadingThresholds(items, p, tl);
+    const vegetation::ThresholdLearningResult r = vegetation::learnSpreadingThresholds(samples, p, tl);
     const vegetation::ThresholdCandidate& b = r.best;
     vegetation::applyThresholds(p, b, r.rgbOnly);
     p.validate();
@@ -221,7 +225,10 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
                      n.first, n.second);
     }
   }
-  stageMs.emplace_back("thresholds", learnThresholds ? std::optional<double>(millisecondsSince(t)) : std::nullopt);
+  if (learnThresholds)
+    stageMs.record("thresholds", millisecondsSince(t));
+  else
+    stageMs.declare("thresholds");
   throwIfInterrupted("nothing was written");
   const nlohmann::json out = {{"spreading", vegetation::toJson(p)}, {"training", training}};
   const std::filesystem::path paramsPath = fileOut ? std::filesystem::path(o.out) : std::filesystem::path(o.out) / "params.json";
@@ -233,7 +240,7 @@ void runTrainSpreading(const TrainSpreadingOptions& o, Context& ctx) {
                            {"layout", o.layout}};
     report.setPlanned(1);
     report.addItem("params", {{"training_items", ids}}, {{"params", paramsPath}});
-    for (const auto& [name, ms] : stageMs) report.addStage(name, ms);
+    report.addStages(stageMs);
     report.extra()["training_ms"] = millisecondsSince(start);
     report.write();
   }

@@ -5,9 +5,22 @@
 #include <limits>
 
 #include "sylva/core/error.hpp"
+#include "sylva/vegetation/detail/spreading_graph.hpp"
 #include "sylva/vegetation/spreading_exposure.hpp"
 
 namespace sylva::vegetation {
+
+const ParamTable<ColourIndexWeights>& ColourIndexWeights::table() {
+  using W = ColourIndexWeights;
+  static const ParamTable<W> t = ParamTable<W>()
+                                     .real("r", &W::r, Bounds::any(), "learned colour index: weight of r = R / S")
+                                     .real("g", &W::g, Bounds::any(), "learned colour index: weight of g = G / S")
+                                     .real("brightness", &W::brightness, Bounds::any(),
+                                           "learned colour index: weight of ln(S / S_med)")
+                                     .real("bias", &W::bias, Bounds::any(), "learned colour index: subtracted offset");
+  return t;
+}
+
 namespace {
 
 constexpr int kDims = 3;
@@ -54,16 +67,19 @@ cv::Mat colourIndex(const MultispectralImage& image, const ColourIndexWeights& w
   return out;
 }
 
-ColourIndexLearningResult learnColourIndex(const std::vector<io::DatasetItem>& items, int stride) {
-  if (items.empty()) throw Error("dataset", "no items to learn the colour index from");
+ColourIndexLearningResult learnColourIndex(const LabelledImages& samples, int stride) {
+  if (samples.empty()) throw Error("dataset", "no items to learn the colour index from");
   if (stride < 1) throw Error("stride", "must be >= 1");
   // Sums per class for the means and the within-class scatter, in item order (deterministic).
   double n[2] = {0, 0}, sum[2][kDims] = {}, sq[2][kDims][kDims] = {};
-  for (const io::DatasetItem& item : items) {
-    if (item.truth.empty()) throw Error("dataset", "item " + item.id + " has no truth mask");
-    const MultispectralImage img = io::loadItemImage(item);
-    if (!img.hasRgb()) throw Error(item.id, "the colour index needs red, green and blue");
-    const cv::Mat truth = io::loadItemTruth(item, img.size());
+  for (std::size_t s = 0; s < samples.size(); ++s) {
+    const LabelledImage sample = samples.load(s);
+    if (sample.truth.empty()) throw Error("dataset", "item " + sample.id + " has no truth mask");
+    const MultispectralImage& img = sample.image;
+    if (!img.hasRgb()) throw Error(sample.id, "the colour index needs red, green and blue");
+    const cv::Mat& truth = sample.truth;
+    if (truth.type() != CV_8UC1 || truth.size() != img.size())
+      throw Error(sample.id, "the truth mask must be 8-bit, one channel, of the image's size");
     const double logMed = logMedianSum(img);
     for (int y = 0; y < img.rows(); y += stride) {
       const float* r = img.band(Band::Red).ptr<float>(y);

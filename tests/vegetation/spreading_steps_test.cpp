@@ -13,10 +13,16 @@
 
 #include "sylva/core/error.hpp"
 #include "sylva/features/texture.hpp"
+#include "sylva/vegetation/detail/spreading_graph.hpp"
 #include "sylva/vegetation/spreading_detector.hpp"
 
 namespace sylva::vegetation {
 namespace {
+
+using detail::buildSpreadingGraph;
+using detail::SpreadingGraph;
+using detail::spreadingChroma;
+using detail::visionSpread;
 
 // A line graph 0 - 1 - 2 - ... with 1-D colours and zero texture.
 SpreadingGraph lineGraph(const std::vector<float>& colours, const std::vector<float>& texture = {}) {
@@ -316,7 +322,7 @@ TEST(SpreadingDetector, FindsTheLeafDiscAndIsThreadIndependent) {
   EXPECT_EQ(cv::norm(r1.textureConfidence, r2.textureConfidence, cv::NORM_INF), 0.0);
   EXPECT_EQ(r1.iterations, r2.iterations);
   expectFindsTheDisc(r1.mask);
-  EXPECT_GE(r1.ms.total, r1.ms.segmentation);
+  EXPECT_GE(r1.ms.totalMs(), r1.ms.ms("segmentation").value_or(0.0));
   EXPECT_EQ(r1.lighting, Lighting::Good);
   EXPECT_DOUBLE_EQ(r1.spreadScaleUsed, 2.4);
 }
