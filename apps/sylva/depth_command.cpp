@@ -1,10 +1,15 @@
 // sylva depth correct — fitting-plane depth correction (§2.5.1) of a stereo pair's disparity or of a
 // given disparity image.
 //
-//   sylva depth correct --left L --right R [--matcher bm|sgbm] [--num-disparities 64]
+//   sylva depth correct --left L --right R [--matcher bm|sgbm] [--num-disparities 64] [--scale S]
 //                       [--block-size 0] [--params P.json] [--set key=value ...] [--threads 0] --out OUT
 //   sylva depth correct --image IMG --disparity D [--scale S] [--invalid V] [...] --out OUT
 //   sylva depth correct --image IMG --depth Z [--scale S] [--invalid V] [...] --out OUT
+//
+// With a stereo pair, --scale S (0 < S <= 1) matches and corrects the pair resized by S (area
+// averaging; a full-size Middlebury pair at 0.25 is about the 450 x 375 quarter size) and hands every
+// output back on the input grid in input pixels (depth::resampleDisparity); --num-disparities stays
+// in input pixels (the matcher searches it x S, rounded up to a multiple of 16).
 //
 // With --depth the map is a depth image (PMD, lidar DIoI): converted to disparity FB / Z (--fb, or
 // the constant that puts the median depth at 32 px: planes are planar in 1/Z, and the corrector's
@@ -18,6 +23,7 @@
 // a disparity image of the wrong type or size, nothing valid) prints one error line naming the
 // file and writes nothing.
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -40,6 +46,7 @@
 #include "product_writer.hpp"
 #include "run_report.hpp"
 #include "sylva/core/error.hpp"
+#include "sylva/depth/disparity_resample.hpp"
 #include "sylva/io/atomic_write.hpp"
 #include "sylva/io/band_layout.hpp"
 #include "sylva/io/disparity_io.hpp"
@@ -96,8 +103,9 @@ void runDepthCorrect(const DepthCorrectOptions& o, Context& ctx) {
     throw Error(o.pair.left.empty() ? "--left" : "--right", "a stereo pair needs both --left and --right");
   if (given && (o.image.empty() || mapFile.empty()))
     throw Error(o.image.empty() ? "--image" : "--disparity", "a given map needs --image and --disparity (or --depth)");
-  if (stereo && (o.scale != 0.0 || !o.invalid.empty()))
-    throw Error("--scale", "--scale and --invalid describe a --disparity / --depth file");
+  if (stereo && !o.invalid.empty()) throw Error("--invalid", "--invalid describes a --disparity / --depth file");
+  if (stereo && (o.scale < 0 || o.scale > 1 || !std::isfinite(o.scale)))
+    throw Error("--scale", "with a stereo pair it is the processing size, 0 < S <= 1 (0 = full size)");
   const std::optional<double> invalid =
       o.invalid.empty() ? std::nullopt : std::optional<double>(parseNumber(o.invalid, "--invalid"));
   if (o.scale < 0 || !std::isfinite(o.scale)) throw Error("--scale", "must be >= 0 (0 = the format's default)");
@@ -106,7 +114,13 @@ void runDepthCorrect(const DepthCorrectOptions& o, Context& ctx) {
   const int threads = threadCount(o.threads);
   const depth::PlaneFitParams params = correctorParams(o.params, o.sets);
   const depth::MatcherKind kind = matcherKind(o.matcher.matcher);
-  const depth::StereoMatchParams mp = matchParams(o.matcher, kind, false);
+  // The processing grid of a stereo pair: S x the input, with the search range scaled alike.
+  const double processingScale = stereo && o.scale > 0 ? o.scale : 1.0;
+  MatcherOptions scaledMatcher = o.matcher;
+  if (processingScale < 1.0)
+    scaledMatcher.numDisparities =
+        16 * std::max(1, static_cast<int>(std::ceil(o.matcher.numDisparities * processingScale / 16.0)));
+  const depth::StereoMatchParams mp = matchParams(scaledMatcher, kind, false);
   const fs::path out(o.out);
   prepareOutputFolder(out, o.rerun, "depth correct");
   cv::setNumThreads(threads);
@@ -116,8 +130,11 @@ void runDepthCorrect(const DepthCorrectOptions& o, Context& ctx) {
   double fb = 0;  // fx * baseline of a --depth map's conversion
   StageTimings timings;
   std::string imageFile, disparityFile;
+  cv::Size inputSize;
   if (stereo) {
-    const StereoViews views = readStereoViews(o.pair);
+    StereoViews views = readStereoViews(o.pair);
+    inputSize = views.left.size();
+    if (processingScale < 1.0) views = resizedViews(views, processingScale, o.pair);
     image = views.left;
     imageFile = o.pair.left;
     disparityFile = o.pair.left;
@@ -126,6 +143,7 @@ void runDepthCorrect(const DepthCorrectOptions& o, Context& ctx) {
     timings.append(m.timings);
   } else {
     image = io::readImageFile(o.image);
+    inputSize = image.size();
     imageFile = o.image;
     disparityFile = mapFile;
     raw = io::readDisparity(mapFile, o.scale, invalid);
@@ -151,23 +169,32 @@ void runDepthCorrect(const DepthCorrectOptions& o, Context& ctx) {
   timings.append(r.timings);
   throwIfInterrupted();
 
-  const double hi = std::max(finiteMaxDisparity(r.disparity), finiteMaxDisparity(raw));
+  // Outputs on the input grid in input pixels (a no-op at full size).
+  const bool resampled = inputSize != image.size();
+  const cv::Mat corrected = resampled ? depth::resampleDisparity(r.disparity, inputSize) : r.disparity;
+  const cv::Mat rawOut = resampled ? depth::resampleDisparity(raw, inputSize) : raw;
+  cv::Mat facetPicture = facetKindPicture(image, r);
+  if (resampled) cv::resize(facetPicture, facetPicture, inputSize, 0, 0, cv::INTER_NEAREST);
+  const double hi = std::max(finiteMaxDisparity(corrected), finiteMaxDisparity(rawOut));
   const std::string stem = isDepth ? "depth" : "disparity";
   const fs::path disparityPath = out / (stem + ".tiff"), rawPath = out / ("raw_" + stem + ".tiff");
   const fs::path colourPath = out / "depth_colour.png", regionsPath = out / "regions.png";
   const fs::path beforeAfterPath = out / "before_after.png";
   const std::string unit = isDepth ? "fx B / depth, px" : "disparity px";
-  writeAllOrNothing({imageProduct(disparityPath, isDepth ? reciprocalTimes(r.disparity, fb) : r.disparity),
-                     imageProduct(rawPath, isDepth ? reciprocalTimes(raw, fb) : raw),
-                     imageProduct(colourPath, disparityPicture(r.disparity, hi, unit)),
-                     imageProduct(regionsPath, facetKindPicture(image, r)),
-                     imageProduct(beforeAfterPath, beforeAfterPicture(raw, r.disparity, hi, unit))});
+  writeAllOrNothing({imageProduct(disparityPath, isDepth ? reciprocalTimes(corrected, fb) : corrected),
+                     imageProduct(rawPath, isDepth ? reciprocalTimes(rawOut, fb) : rawOut),
+                     imageProduct(colourPath, disparityPicture(corrected, hi, unit)),
+                     imageProduct(regionsPath, facetPicture),
+                     imageProduct(beforeAfterPath, beforeAfterPicture(rawOut, corrected, hi, unit))});
   RunReport report("depth correct", out);
   report.parameters() = {{"depth", params.toJson()}};
   if (stereo)
     report.parameters()["stereo"] = {{"matcher", depth::matcherName(kind)},
                                      {"numDisparities", mp.numDisparities},
-                                     {"blockSize", mp.effectiveBlockSize()}};
+                                     {"blockSize", mp.effectiveBlockSize()},
+                                     {"scale", processingScale},
+                                     {"processingWidth", image.cols},
+                                     {"processingHeight", image.rows}};
   report.parameters()["threads"] = threads;
   if (isDepth) report.parameters()["focalBaseline"] = fb;
   report.setPlanned(1);
@@ -176,8 +203,8 @@ void runDepthCorrect(const DepthCorrectOptions& o, Context& ctx) {
   const std::string id = inputId(stereo ? o.pair.left : o.image);
   report.addItem(id,
                  {{"inputs", inputs},
-                  {"width", image.cols},
-                  {"height", image.rows},
+                  {"width", inputSize.width},
+                  {"height", inputSize.height},
                   {"correction", r.summary()},
                   {"timings", timings.toJson()}},
                  {{stem, disparityPath},
@@ -220,7 +247,10 @@ void registerDepthCommand(CLI::App& app, Context& ctx) {
   cmd->add_option("--fb", o->focalBaseline,
                   "With --depth: fx * baseline (px x depth unit), disparity = FB / depth "
                   "(default: the value that puts the median depth at 32 px)");
-  cmd->add_option("--scale", o->scale, "Stored value per pixel of disparity in --disparity (0 = the format's default)");
+  cmd->add_option("--scale", o->scale,
+                  "With --disparity / --depth: stored value per pixel of disparity (0 = the format's default). "
+                  "With --left / --right: match and correct the pair resized by S, 0 < S <= 1 (0 = full size); "
+                  "outputs come back on the input grid in input pixels");
   cmd->add_option("--invalid", o->invalid, "Stored value of --disparity that means unknown (besides <= 0 and NaN)");
   cmd->add_option("--params", o->params, "Corrector parameter file (JSON object of depth parameters)");
   cmd->add_option("--set", o->sets, "Override a parameter, e.g. --set depth.segmentationK=300 (repeatable)");
@@ -232,6 +262,8 @@ void registerDepthCommand(CLI::App& app, Context& ctx) {
       "\nExamples:\n"
       "  sylva depth correct --left ../shared/data/middlebury-cones/left_rgb.tif "
       "--right ../shared/data/middlebury-cones/right_rgb.tif --matcher sgbm --out depth-cones\n"
+      "  sylva depth correct --left ../shared/data/middlebury-cones/left_rgb.tif "
+      "--right ../shared/data/middlebury-cones/right_rgb.tif --scale 0.5 --out depth-cones-half\n"
       "  sylva depth correct --image ../shared/data/middlebury-cones/left_rgb.tif "
       "--disparity ../shared/data/middlebury-cones/disp_left.tif --out depth-truth");
   cmd->callback([o, &ctx]() { runDepthCorrect(*o, ctx); });

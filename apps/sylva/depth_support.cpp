@@ -69,6 +69,19 @@ depth::StereoMatchParams matchParams(const MatcherOptions& o, depth::MatcherKind
   return p;
 }
 
+StereoViews resizedViews(const StereoViews& views, double scale, const StereoPairFiles& files) {
+  const cv::Size size(static_cast<int>(std::lround(views.left.cols * scale)),
+                      static_cast<int>(std::lround(views.left.rows * scale)));
+  if (size.width < 16 || size.height < 16)
+    throw Error(files.left, "--scale " + std::to_string(scale) + " leaves " + std::to_string(size.width) + "x" +
+                                std::to_string(size.height) + " pixels of " + matSizeText(views.left) +
+                                ": too small to match");
+  StereoViews out;
+  cv::resize(views.left, out.left, size, 0, 0, cv::INTER_AREA);
+  cv::resize(views.right, out.right, size, 0, 0, cv::INTER_AREA);
+  return out;
+}
+
 depth::StereoMatch matchFiles(const StereoViews& views, const StereoPairFiles& files,
                               const depth::StereoMatchParams& params) {
   try {

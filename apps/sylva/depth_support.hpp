@@ -29,6 +29,10 @@ struct StereoViews {
 };
 StereoViews readStereoViews(const StereoPairFiles& files);
 
+// Both views resized by `scale` (0 < scale < 1, area averaging, the same size for both);
+// Error(files.left, ...) when the result would be smaller than 16 x 16 pixels.
+StereoViews resizedViews(const StereoViews& views, double scale, const StereoPairFiles& files);
+
 // Matcher options shared by the commands: --matcher, --num-disparities, --block-size.
 struct MatcherOptions {
   std::string matcher = "bm";

@@ -50,6 +50,34 @@ TEST_F(DepthCli, CorrectsTheConesPairAndEvaluatesWithBaselines) {
   EXPECT_NE(e.out.find("sgbm_wls"), std::string::npos);
 }
 
+TEST_F(DepthCli, CorrectsAReducedPairOnTheInputGrid) {
+  // --scale 0.5 matches and corrects Cones at 225 x 188 and writes the disparity back on the
+  // 450 x 375 input grid in input pixels: scored against the full-size truth it must still beat raw
+  // full-size BM (holes counted bad) at the 2 px threshold, which a map left in half-size pixels
+  // (every value halved) could not.
+  SYLVA_REQUIRE_DATA("middlebury-cones");
+  const std::string left = depthDataFile(kCones + "left_rgb.tif"), right = depthDataFile(kCones + "right_rgb.tif");
+  const CliResult r = run({"depth", "correct", "--left", left, "--right", right, "--matcher", "sgbm", "--scale", "0.5",
+                           "--threads", "2", "--out", path("half"), "-q"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const cv::Mat d = cv::imread(path("half/disparity.tiff"), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(d.type(), CV_32FC1);
+  EXPECT_EQ(d.size(), cv::Size(450, 375));
+  const cv::Mat regions = cv::imread(path("half/regions.png"));
+  EXPECT_EQ(regions.size(), cv::Size(450, 375));
+  const nlohmann::json rep = readJson(dir() / "half" / "report.json");
+  EXPECT_DOUBLE_EQ(rep["parameters"]["stereo"]["scale"].get<double>(), 0.5);
+  EXPECT_EQ(rep["parameters"]["stereo"]["processingWidth"], 225);
+  EXPECT_EQ(rep["parameters"]["stereo"]["numDisparities"], 32);
+  EXPECT_EQ(rep["items"][0]["width"], 450);
+  const CliResult e = run({"eval", "depth", "--pred", path("half/disparity.tiff"), "--truth",
+                           depthDataFile(kCones + "disp_left.tif"), "--baselines", "--left", left, "--right", right, "-q"});
+  ASSERT_EQ(e.code, 0) << e.err;
+  const nlohmann::json ev = readJson(dir() / "half" / "eval.json");
+  EXPECT_GT(ev["metrics"]["coverage"].get<double>(), 0.95);
+  EXPECT_LT(ev["metrics"]["bad2"].get<double>(), ev["baselines"]["bm"]["bad2"].get<double>());
+}
+
 TEST_F(DepthCli, CorrectsAGivenDisparityWithItsInvalidValue) {
   SYLVA_REQUIRE_DATA("middlebury-stereo");
   // Teddy's 8-bit truth (s = 4) with the 0 = unknown pixels: a given disparity with holes.
@@ -136,6 +164,8 @@ TEST_F(DepthCli, BadInputGivesOneErrorLineAndWritesNothing) {
   const std::string zeros = path("zeros.tiff");
   ASSERT_TRUE(cv::imwrite(zeros, cv::Mat(375, 450, CV_32FC1, cv::Scalar(0.0f))));
   expectRefused({"--image", left, "--disparity", zeros}, zeros, "zeros");
+  // A processing scale that leaves too few pixels to match.
+  expectRefused({"--left", left, "--right", depthDataFile(kCones + "right_rgb.tif"), "--scale", "0.02"}, left, "tiny");
   // A corrupt file.
   const std::string junk = path("junk.tiff");
   { std::ofstream(junk) << "not a tiff"; }
@@ -157,7 +187,9 @@ TEST_F(DepthCli, UsageErrorsExit64) {
                  path("e")})
                 .code,
             64);
-  for (const char* f : {"a", "b", "c", "d", "e"}) EXPECT_TRUE(depthNothingWritten(dir() / f)) << f;
+  EXPECT_EQ(run({"depth", "correct", "--left", left, "--right", right, "--scale", "1.5", "--out", path("f")}).code, 64);
+  EXPECT_EQ(run({"depth", "correct", "--left", left, "--right", right, "--invalid", "0", "--out", path("g")}).code, 64);
+  for (const char* f : {"a", "b", "c", "d", "e", "f", "g"}) EXPECT_TRUE(depthNothingWritten(dir() / f)) << f;
 }
 
 TEST_F(DepthCli, RerunNeedsOverwrite) {
