@@ -12,6 +12,8 @@
 #include "sylva/calibration/coarse_calibration.hpp"
 #include "sylva/calibration/projection.hpp"
 #include "sylva/features/texture.hpp"
+#include "sylva/mapping/occupancy_grid.hpp"
+#include "sylva/mapping/terrain_map.hpp"
 #include "sylva/ml/grid_search.hpp"
 #include "sylva/segmentation/graph_segmentation.hpp"
 #include "sylva/spectral/indices.hpp"
@@ -43,5 +45,9 @@ int main() {
               sylva::calibration::CoarseCalibrationParams::table().markdownTable("coarse").c_str());
   std::printf("\nFusion classifier (`vegetation::FusionParams`):\n\n%s",
               sylva::vegetation::FusionParams::table().markdownTable("fusion").c_str());
+  std::printf("\nTerrain map (`mapping::TerrainMapParams`, docs/cli.md \"sylva map\"):\n\n%s",
+              sylva::mapping::TerrainMapParams::table().markdownTable("map").c_str());
+  std::printf("\nOccupancy grid (`mapping::OccupancyParams`):\n\n%s",
+              sylva::mapping::OccupancyParams::table().markdownTable("map").c_str());
   return 0;
 }

@@ -128,6 +128,8 @@ TEST_F(ReportSchema, EveryCommandWritesTheSchema) {
     ok(run({"project", "--cloud", path("scan.bin"), "--image", path("frame.png"), "--calib", path("calib.txt"), "--out",
             path("proj"), "-q"}));
     c.check(path("proj/report.json"), "project");
+    ok(run({"map", "--cloud", path("scan.bin"), "--resolution", "1", "--length", "20", "--out", path("map"), "-q"}));
+    c.check(path("map/report.json"), "map");
   }
   // A small textured image with a slanted-plane disparity, a third of it missing.
   {
