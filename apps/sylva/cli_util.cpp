@@ -1,9 +1,13 @@
 #include "cli_util.hpp"
 
+#include <sys/ioctl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "sylva/core/error.hpp"
 #include "sylva/core/text.hpp"
@@ -291,12 +295,47 @@ std::string itemErrorLine(const std::vector<fs::path>& files, const std::excepti
   return "sylva: error: " + printableMessage(message);
 }
 
+namespace {
+// True while a terminal progress line is drawn without its newline (Progress::step).
+bool gProgressLineOpen = false;
+}  // namespace
+
 std::string reportItemError(Context& ctx, const std::vector<fs::path>& files, const std::exception& e) {
   const std::string line = itemErrorLine(files, e);
-  std::fprintf(stderr, "%s\n", line.c_str());
+  std::fprintf(stderr, "%s%s\n", gProgressLineOpen ? "\n" : "", line.c_str());
+  gProgressLineOpen = false;
   std::fflush(stderr);
   if (ctx.exitCode == 0) ctx.exitCode = kExitItemErrors;
   return line.substr(std::string("sylva: error: ").size());
+}
+
+namespace {
+
+bool stderrIsTerminal() {
+  if (!::isatty(STDERR_FILENO)) return false;
+  const char* term = std::getenv("TERM");
+  return term == nullptr || std::string(term) != "dumb";
+}
+
+int stderrColumns() {
+  winsize w{};
+  if (::ioctl(STDERR_FILENO, TIOCGWINSZ, &w) == 0 && w.ws_col >= 20) return w.ws_col;
+  return 100;
+}
+
+}  // namespace
+
+std::string etaText(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const long long t = std::llround(seconds);
+  char buf[48];
+  if (t < 60)
+    std::snprintf(buf, sizeof buf, "%lld s", t);
+  else if (t < 3600)
+    std::snprintf(buf, sizeof buf, "%lld:%02lld", t / 60, t % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%lld:%02lld:%02lld", t / 3600, (t / 60) % 60, t % 60);
+  return buf;
 }
 
 Progress::Progress(std::size_t total, const Context& ctx, std::string what)
@@ -304,6 +343,7 @@ Progress::Progress(std::size_t total, const Context& ctx, std::string what)
       quiet_(ctx.quiet),
       what_(std::move(what)),
       label_(ctx.progressLabel.empty() ? std::string() : ctx.progressLabel + ": "),
+      terminal_(!ctx.quiet && stderrIsTerminal()),
       start_(std::chrono::steady_clock::now()) {}
 
 double Progress::elapsedSeconds() const { return millisecondsSince(start_) / 1000.0; }
@@ -313,9 +353,30 @@ void Progress::step(const std::string& id) {
   if (quiet_) return;
   const double s = elapsedSeconds();
   const double rate = s > 0 ? static_cast<double>(done_) / s : 0.0;
-  std::fprintf(stderr, "%s[%zu/%zu] %s ... %.1f %s/s\n", label_.c_str(), done_, total_, id.c_str(), rate,
-               what_.c_str());
+  const bool last = done_ >= total_;
+  const double eta = rate > 0 ? static_cast<double>(total_ - std::min(done_, total_)) / rate : -1.0;
+  char rateText[64];
+  std::snprintf(rateText, sizeof rateText, "%.1f %s/s", rate, what_.c_str());
+  if (!terminal_) {
+    std::fprintf(stderr, "%s[%zu/%zu] %s ... %s%s\n", label_.c_str(), done_, total_, id.c_str(), rateText,
+                 last ? "" : (", ETA " + etaText(eta)).c_str());
+    std::fflush(stderr);
+    return;
+  }
+  constexpr int kBar = 20;
+  const int filled = total_ > 0 ? static_cast<int>(kBar * std::min(done_, total_) / total_) : kBar;
+  std::string line = label_ + "[" + std::string(static_cast<std::size_t>(filled), '#') +
+                     std::string(static_cast<std::size_t>(kBar - filled), '.') + "] " + std::to_string(done_) + "/" +
+                     std::to_string(total_);
+  char pct[16];
+  std::snprintf(pct, sizeof pct, "  %3.0f%%  ", total_ > 0 ? 100.0 * done_ / total_ : 100.0);
+  line += pct + id + "  " + rateText + (last ? "" : "  ETA " + etaText(eta));
+  const std::size_t width = static_cast<std::size_t>(stderrColumns() - 1);
+  if (line.size() > width) line.resize(width);
+  // \r + erase to the end of the line: the previous, possibly longer, state disappears.
+  std::fprintf(stderr, "\r\033[K%s%s", line.c_str(), last ? "\n" : "");
   std::fflush(stderr);
+  gProgressLineOpen = !last;
 }
 
 double millisecondsSince(std::chrono::steady_clock::time_point start) {

@@ -105,8 +105,14 @@ std::string itemErrorLine(const std::vector<std::filesystem::path>& files, const
 std::string reportItemError(Context& ctx, const std::vector<std::filesystem::path>& files,
                             const std::exception& e);
 
-// "[12/40] 005 ... 23.1 items/s" on stderr after each item, unless --quiet; prefixed with
-// ctx.progressLabel when a command runs several stages ("demo [3/6] detect + eval sun/mndvi: ").
+// Progress on stderr after each item, unless --quiet; prefixed with ctx.progressLabel when a
+// command runs several stages ("demo [3/6] detect + eval sun/mndvi: ").
+// - Not a terminal (logs, pipes, CI): one plain line per item,
+//   "[12/40] 005 ... 23.1 items/s, ETA 1 s" (no ETA on the last item).
+// - A terminal (stderr is a TTY and TERM is not "dumb"): one line redrawn in place with a bar,
+//   "[#########...........] 12/40  30%  005  23.1 items/s  ETA 0:01", cut to the terminal's
+//   width; a newline after the last item. Output from elsewhere (item errors) starts its own line.
+// ETA = remaining items / the mean rate so far.
 class Progress {
  public:
   Progress(std::size_t total, const Context& ctx, std::string what = "items");
@@ -119,8 +125,12 @@ class Progress {
   bool quiet_;
   std::string what_;
   std::string label_;
+  bool terminal_;
   std::chrono::steady_clock::time_point start_;
 };
+
+// "12 s", "3:07", "1:02:03": a duration for progress lines (negative or non-finite: "?").
+std::string etaText(double seconds);
 
 // Wall time in milliseconds since `start`.
 double millisecondsSince(std::chrono::steady_clock::time_point start);

@@ -48,6 +48,39 @@ TEST_F(CliVegetation, IndexWritesFloatTiffWithNaNAndViewablePng) {
   EXPECT_FALSE(rep["sylva_version"].get<std::string>().empty());
 }
 
+TEST_F(CliVegetation, ProgressHasAnEtaInLogsAndABarOnATerminal) {
+  const auto a = writeRgbNir("a"), b = writeRgbNir("b"), c = writeRgbNir("c");
+  const std::vector<std::string> args = {"detect", "vegetation", "--input", a[0], a[1], b[0], b[1], c[0], c[1],
+                                         "--layout", "rgb+nir", "--method", "index", "--index", "ndvi"};
+  // Not a terminal (the test captures stderr): plain lines, an ETA on all but the last.
+  std::vector<std::string> plain = args;
+  plain.insert(plain.end(), {"--out", path("log")});
+  const CliResult r = run(plain);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("[1/3] a ... "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(", ETA "), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("\r"), std::string::npos) << r.err;
+  const std::size_t last = r.err.find("[3/3] c ... ");
+  ASSERT_NE(last, std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("ETA", last), std::string::npos) << r.err;
+  // A terminal (util-linux `script` gives the command a pseudo-terminal): one line redrawn in
+  // place with a bar, finished by a newline.
+  if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "util-linux script is not installed";
+  std::string cmd = shellQuote(cliPath().string());
+  for (const std::string& x : args) cmd += " " + shellQuote(x);
+  cmd += " --out " + shellQuote(path("tty"));
+  const std::string typescript = path("tty.txt");
+  const int status = std::system(("TERM=xterm script -qec " + shellQuote(cmd) + " /dev/null > " + shellQuote(typescript) +
+                                  " 2>&1 < /dev/null")
+                                     .c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << readText(typescript);
+  const std::string tty = readText(typescript);
+  EXPECT_NE(tty.find("\r\033[K[######"), std::string::npos) << tty;
+  EXPECT_NE(tty.find("[####################] 3/3  100%  c"), std::string::npos) << tty;
+  EXPECT_NE(tty.find("ETA "), std::string::npos) << tty;
+  EXPECT_EQ(tty.find("[1/3] a ... "), std::string::npos) << tty;
+}
+
 TEST_F(CliVegetation, DetectOnFilesWritesMaskScoreOverlayAndReport) {
   const auto a = writeRgbNir("a"), b = writeRgbNir("b");
   const CliResult r = run({"detect", "vegetation", "--input", a[0], a[1], b[0], b[1], "--layout", "rgb+nir",
