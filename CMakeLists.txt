@@ -16,6 +16,7 @@ option(SYLVA_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SYLVA_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SYLVA_BUILD_TOOLS "Build the developer tools (tools/*.cpp)" ON)
 option(SYLVA_BUILD_EXAMPLES "Build the example programs (examples/*.cpp)" ON)
+option(SYLVA_BUILD_PYTHON "Build the Python module when pybind11, numpy and python3-dev are installed" ON)
 # Unity build: compile the .cpp files of each target in batches, so the heavy headers (OpenCV, PCL,
 # Eigen, GoogleTest, nlohmann-json) are parsed once per batch instead of once per file. CI turns it
 # on; it is off by default because an incremental rebuild after one edit recompiles a whole batch.
@@ -114,4 +115,9 @@ if(SYLVA_BUILD_BENCH)
 endif()
 if(SYLVA_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+
+# ---- the Python module (python/): not under the sanitizers, whose runtime a stock python3 lacks ----
+if(SYLVA_BUILD_PYTHON AND NOT SYLVA_SANITIZE)
+  add_subdirectory(python)
 endif()

@@ -139,24 +139,28 @@ class SpreadingMethod final : public Detector {
   json parameters() const override { return {{"method", "spreading"}, {"spreading", toJson(detector_.params())}}; }
   VegetationDetection detect(const MultispectralImage& image) const override {
     const auto start = std::chrono::steady_clock::now();
-    SpreadingResult r = detector_.detect(image);
     VegetationDetection out;
-    out.mask = std::move(r.mask);
-    out.score = std::move(r.score);
-    out.debug = {{"seed", std::move(r.seedMask), 0.0, 0.0},
-                 {"vision", std::move(r.visionMask), 0.0, 0.0},
-                 {"spectral", std::move(r.spectralMask), 0.0, 0.0},
-                 {"texture", std::move(r.textureConfidence), 0.0, 1.0}};
-    auto finiteOrNull = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
-    out.info = {{"iterations", r.iterations},
-                {"spreading_superpixels", r.superpixels.count},
-                {"spread_scale", r.spreadScaleUsed},
-                {"lighting", r.lighting == Lighting::Good ? "good" : "harsh"},
-                {"rgb_only", r.rgbOnly},
-                {"tau_final", finiteOrNull(r.tauFinal)},
-                {"eta_final", finiteOrNull(r.etaFinal)},
-                {"added_ratio", r.addedRatio},
-                {"stage_ms", r.ms.toMsObject()}};
+    {
+      // The result's intermediate products (superpixels, graph) are freed inside the timed span:
+      // their release is part of what a detect() call costs its caller.
+      SpreadingResult r = detector_.detect(image);
+      out.mask = std::move(r.mask);
+      out.score = std::move(r.score);
+      out.debug = {{"seed", std::move(r.seedMask), 0.0, 0.0},
+                   {"vision", std::move(r.visionMask), 0.0, 0.0},
+                   {"spectral", std::move(r.spectralMask), 0.0, 0.0},
+                   {"texture", std::move(r.textureConfidence), 0.0, 1.0}};
+      auto finiteOrNull = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+      out.info = {{"iterations", r.iterations},
+                  {"spreading_superpixels", r.superpixels.count},
+                  {"spread_scale", r.spreadScaleUsed},
+                  {"lighting", r.lighting == Lighting::Good ? "good" : "harsh"},
+                  {"rgb_only", r.rgbOnly},
+                  {"tau_final", finiteOrNull(r.tauFinal)},
+                  {"eta_final", finiteOrNull(r.etaFinal)},
+                  {"added_ratio", r.addedRatio},
+                  {"stage_ms", r.ms.toMsObject()}};
+    }
     out.milliseconds = elapsedMs(start);
     return out;
   }

@@ -1,0 +1,140 @@
+"""The sylva Python module against analytic answers and against the CLI on the same files.
+
+Run by ctest (python.pytest) with PYTHONPATH=build/python and SYLVA_CLI = the built CLI; the working
+directory is the source tree, so ../shared/data is the shared datasets when present.
+"""
+import json
+import os
+import random
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sylva
+
+CLI = os.environ.get("SYLVA_CLI", "build/bin/sylva")
+CWFID = Path("../shared/data/cwfid")
+
+
+def run_cli(*args):
+    done = subprocess.run([CLI, *map(str, args)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return done
+
+
+def test_version_matches_the_cli():
+    assert run_cli("--version").stdout.strip() == f"sylva {sylva.__version__}"
+
+
+def test_index_of_arrays_is_the_formula():
+    red = np.full((4, 5), 40, np.uint8)
+    nir = np.full((4, 5), 200, np.uint8)
+    img = sylva.MultispectralImage.from_arrays(red=red, nir=nir, max=255)
+    assert img.shape == (4, 5)
+    assert img.bands == ["red", "nir"]
+    ndvi = sylva.index(img, "ndvi")
+    assert ndvi.dtype == np.float32 and ndvi.shape == (4, 5)
+    np.testing.assert_allclose(ndvi, (200 - 40) / (200 + 40), rtol=1e-6)
+    # Inputs are copied: changing the array afterwards does not change the image.
+    red[:] = 0
+    assert float(img.band("red")[0, 0]) == 40.0
+
+
+def test_band_views_share_the_image_memory():
+    img = sylva.MultispectralImage.from_arrays(red=np.arange(12, dtype=np.float32).reshape(3, 4), max=11)
+    a, b = img.band("red"), img.band("red")
+    assert np.shares_memory(a, b)
+    assert a[2, 3] == 11.0
+
+
+def test_superpixels_of_two_flat_halves_are_two_regions():
+    red = np.zeros((20, 30), np.float32)
+    red[:, 15:] = 200
+    img = sylva.MultispectralImage.from_arrays(red=red, green=red, blue=red)
+    labels = sylva.superpixels(img, sigma=0.0, k=100, min_size=10)
+    assert labels.dtype == np.int32
+    assert set(np.unique(labels)) == {0, 1}
+    assert len(set(labels[:, :15].ravel())) == 1 and labels[0, 0] != labels[0, 29]
+
+
+def test_errors_carry_the_cli_text():
+    with pytest.raises(sylva.Error, match=r"^missing\.png: "):
+        sylva.read_image(["missing.png"], "rgb")
+    with pytest.raises(sylva.Error, match="index"):
+        sylva.detector("index:nope")
+    img = sylva.MultispectralImage.from_arrays(red=np.ones((3, 3)))
+    with pytest.raises(sylva.Error, match="nir"):
+        sylva.index(img, "ndvi")
+    with pytest.raises(sylva.Error):
+        sylva.MultispectralImage.from_arrays(red=np.ones((3, 3)), nir=np.ones((4, 3)))
+
+
+def _cli_and_python_masks(tmp_path, files, layout, spec):
+    out = tmp_path / "cli"
+    run_cli("detect", "vegetation", "--input", *files, "--layout", layout, "--method", spec, "--out", out, "-q")
+    (mask_file,) = out.glob("*_mask.png")  # one input image, one mask (its id drops the slot suffix)
+    cli_mask = sylva.imread(mask_file)
+    py_mask = sylva.detector(spec).detect(sylva.read_image(files, layout))["mask"]
+    return cli_mask, py_mask
+
+
+def test_detect_is_bit_identical_to_the_cli_on_a_synthetic_scene(tmp_path):
+    run_cli("synth", "--count", "1", "--seed", "3", "--out", tmp_path / "scene", "-q")
+    files = [tmp_path / "scene" / "good_001_rgb.png", tmp_path / "scene" / "good_001_nir.png"]
+    for spec in ("index:ndvi@0.3", "spreading"):
+        cli_mask, py_mask = _cli_and_python_masks(tmp_path / spec.replace(":", "_"), files, "rgb+nir", spec)
+        assert py_mask.dtype == np.uint8 and py_mask.shape == cli_mask.shape
+        assert np.array_equal(py_mask, cli_mask), spec
+
+
+@pytest.mark.skipif(not CWFID.is_dir(), reason="../shared/data/cwfid is missing")
+def test_spreading_on_cwfid_is_bit_identical_to_the_cli(tmp_path):
+    files = [CWFID / "images" / "002_image.png"]
+    spec = "spreading@params=data/params/spreading_cwfid.json"
+    cli_mask, py_mask = _cli_and_python_masks(tmp_path, files, "cwfid", spec)
+    assert np.array_equal(py_mask, cli_mask)
+    assert 0.02 < (py_mask > 0).mean() < 0.5  # a real field image: some, not all, vegetation
+
+
+def _write_oakland(path, seed):
+    """Ground plane, two poles and a foliage blob (the CLI tests' tiny Oakland file)."""
+    rng = random.Random(seed)
+    lines = ["#File format: x y z label_id confidence"]
+    for i in range(80):
+        for j in range(80):
+            lines.append(f"{-2 + 0.05 * i + rng.gauss(0, 0.004)} {-2 + 0.05 * j} {rng.gauss(0, 0.004)} 1202 2")
+    for px in (1.0, -1.0):
+        for k in range(5, 150):
+            lines.append(f"{px + rng.gauss(0, 0.004)} {1.0 + rng.gauss(0, 0.004)} {0.02 * k} 1103 2")
+    for _ in range(2500):
+        lines.append(f"{-1.5 + rng.random()} {-1.5 + rng.random()} {1.5 + rng.random()} 1300 2")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def test_structure_classifier_matches_the_cli(tmp_path):
+    oak = tmp_path / "oak"
+    oak.mkdir()
+    _write_oakland(oak / "a.xyz_label_conf", 1)
+    _write_oakland(oak / "b.xyz_label_conf", 2)
+    run_cli("train", "structure", "--dataset", f"oakland:{oak}", "--samples-per-class", "500", "--trees", "8",
+            "--out", tmp_path / "model", "-q")
+    run_cli("classify", "cloud", "--method", "structure", "--model", tmp_path / "model", "--input",
+            oak / "a.xyz_label_conf", "--out", tmp_path / "classes", "-q")
+    model = sylva.StructureClassifier.load(tmp_path / "model")
+    assert model.method == "structure"
+    points = sylva.read_cloud(oak / "a.xyz_label_conf")
+    assert points.shape == (80 * 80 + 2 * 145 + 2500, 4)
+    labels = model.classify(points)
+    cli = sylva.read_labels(tmp_path / "classes" / "a.label").astype(np.int64)
+    cli[cli == 65535] = -1
+    assert np.array_equal(labels, cli)
+    # And it is right on the obvious parts: the ground plane is one class, the foliage another.
+    names = model.classes
+    ground = labels[: 80 * 80]
+    assert names[np.bincount(ground[ground >= 0]).argmax()] == "surface"
+    foliage = labels[-2500:]
+    assert names[np.bincount(foliage[foliage >= 0]).argmax()] == "scatter"
+    report = json.loads((tmp_path / "classes" / "report.json").read_text())
+    assert report["classes"] == names
