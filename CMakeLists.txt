@@ -70,7 +70,8 @@ add_executable(sylva_cli ${SYLVA_CLI_SOURCES})
 set_target_properties(sylva_cli PROPERTIES OUTPUT_NAME sylva)
 target_link_libraries(sylva_cli PRIVATE sylva::sylva CLI11::CLI11)
 # `--params NAME` finds data/params/spreading_NAME.json in the install or, for a build tree, here.
-target_compile_definitions(sylva_cli PRIVATE SYLVA_SOURCE_PARAMS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data/params")
+# `--model NAME` finds data/models/NAME/model.json the same way.
+target_compile_definitions(sylva_cli PRIVATE SYLVA_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 sylva_set_warnings(sylva_cli)
 
 # ---- developer tools: tools/<name>.cpp -> build/bin/<name> (e.g. re-deriving baked tables) ----
@@ -91,7 +92,7 @@ install(TARGETS sylva EXPORT sylvaTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS sylva_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY data/params DESTINATION ${CMAKE_INSTALL_DATADIR}/sylva)
+install(DIRECTORY data/params data/models DESTINATION ${CMAKE_INSTALL_DATADIR}/sylva)
 install(DIRECTORY include/sylva DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
 install(FILES "${CMAKE_BINARY_DIR}/generated/sylva/version.hpp" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/sylva)
 install(EXPORT sylvaTargets NAMESPACE sylva:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sylva)

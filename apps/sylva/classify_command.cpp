@@ -90,9 +90,9 @@ nlohmann::json classifyOne(const terrain::CloudClassifier& model, const std::str
 void runClassify(const ClassifyCloudOptions& o, Context& ctx) {
   reuseFreedMemory();  // clouds one after another reuse their buffers (cloud_support.hpp)
   if (o.inputs.empty() == o.dataset.empty()) throw Error("--input", "give either --input CLOUD... or --dataset SPEC");
-  // A folder written by `sylva train structure --out DIR` holds DIR/model.json.
-  const std::filesystem::path modelFile =
-      std::filesystem::is_directory(o.model) ? std::filesystem::path(o.model) / "model.json" : std::filesystem::path(o.model);
+  // A folder written by `sylva train structure --out DIR` holds DIR/model.json; a bare name is a
+  // shipped model (data/models/<name>/).
+  const std::filesystem::path modelFile = cli::modelFile(o.model);
   const std::unique_ptr<terrain::CloudClassifier> model = loadCloudModel(modelFile, o.method);
   struct Item {
     std::string id;
@@ -193,7 +193,10 @@ void registerClassifyCommand(CLI::App& app, Context& ctx) {
                                                  "5 Munoz classes) of lidar point clouds");
   auto o = std::make_shared<ClassifyCloudOptions>();
   cmd->add_option("--method", o->method, "structure | lalonde (must match the model)")->required();
-  cmd->add_option("--model", o->model, "Model folder (or file) from 'sylva train structure'")->required();
+  cmd->add_option("--model", o->model,
+                  "Model folder (or file) from 'sylva train structure', or a shipped model: oakland-structure, "
+                  "oakland-munoz, rellis-ouster-structure (data/models/)")
+      ->required();
   cmd->add_option("-i,--input", o->inputs, "Point cloud file(s): .bin (KITTI), .ply, .pcd, .xyz_label_conf");
   cmd->add_option("--dataset", o->dataset, "Dataset spec: oakland:DIR or rellis:DIR (instead of --input)");
   cmd->add_option("--split", o->split, "auto | train | test | all (auto: oakland -> test = odd files)")

@@ -149,18 +149,20 @@ std::string canonicalLayout(const std::string& name, const std::string& option) 
 
 namespace {
 
-// Where built-in parameter files live: <prefix>/share/sylva/params next to the installed binary,
-// then the source tree this binary was built from.
-std::vector<fs::path> paramsFolders() {
+// Where shipped data (data/<sub>: parameter files, models) lives: <prefix>/share/sylva/<sub> next
+// to the installed binary, then the source tree this binary was built from.
+std::vector<fs::path> shippedDataFolders(const std::string& sub) {
   std::vector<fs::path> dirs;
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) dirs.push_back(exe.parent_path().parent_path() / "share" / "sylva" / "params");
-#ifdef SYLVA_SOURCE_PARAMS_DIR
-  dirs.emplace_back(SYLVA_SOURCE_PARAMS_DIR);
+  if (!ec) dirs.push_back(exe.parent_path().parent_path() / "share" / "sylva" / sub);
+#ifdef SYLVA_SOURCE_DATA_DIR
+  dirs.emplace_back(fs::path(SYLVA_SOURCE_DATA_DIR) / sub);
 #endif
   return dirs;
 }
+
+std::vector<fs::path> paramsFolders() { return shippedDataFolders("params"); }
 
 }  // namespace
 
@@ -213,9 +215,30 @@ int threadCount(int requested) {
   return std::max(1, cv::getNumberOfCPUs());
 }
 
+std::string shippedModelNames() {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const fs::path& dir : shippedDataFolders("models"))
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+      if (fs::is_regular_file(it->path() / "model.json")) {
+        const std::string n = it->path().filename().string();
+        if (std::find(names.begin(), names.end(), n) == names.end()) names.push_back(n);
+      }
+  std::sort(names.begin(), names.end());
+  return names.empty() ? std::string("none installed") : joined(names);
+}
+
 fs::path modelFile(const std::string& modelOption) {
   const fs::path p(modelOption);
-  return fs::is_directory(p) ? p / "model.json" : p;
+  if (fs::exists(p)) return fs::is_directory(p) ? p / "model.json" : p;
+  // A bare name (no folder, no extension) is a shipped model: data/models/<name>/model.json.
+  if (modelOption.find('/') == std::string::npos && !p.has_extension()) {
+    for (const fs::path& dir : shippedDataFolders("models"))
+      if (const fs::path m = dir / modelOption / "model.json"; fs::is_regular_file(m)) return m;
+    throw Error("--model", "'" + modelOption + "' is neither a file nor a shipped model (shipped: " +
+                               shippedModelNames() + ")");
+  }
+  return p;
 }
 
 std::vector<io::DatasetItem> itemsFromInputs(const std::vector<std::string>& inputs,

@@ -82,9 +82,13 @@ bool organiseOuster(const std::string& organise, bool deprecatedOuster);
 // Returns the effective count; throws Error("--threads", ...) outside 0..256.
 int threadCount(int requested);
 
-// `--model DIR` (the folder `sylva train structure --out DIR` writes) -> DIR/model.json; a file
-// path is returned as given.
+// `--model DIR` (the folder `sylva train structure --out DIR` writes) -> DIR/model.json; an
+// existing file is returned as given; a bare name (no '/', no extension) that is not a path is a
+// shipped model, data/models/<name>/model.json in the install or the source tree (Error("--model",
+// ...) listing the shipped ones when there is none of that name); anything else as given.
 std::filesystem::path modelFile(const std::string& modelOption);
+// The shipped model names, comma-separated ("none installed" when there are none).
+std::string shippedModelNames();
 
 // Items for `--input FILE... --layout NAME`: files are taken layout.slots.size() at a time, the id
 // is inputId(first file). Throws Error("--layout", ...) for an unknown layout (listing the known
