@@ -17,6 +17,8 @@ file(GLOB SYLVA_PYTHON_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/sr
 pybind11_add_module(sylva_python MODULE NO_EXTRAS ${SYLVA_PYTHON_SOURCES})
 set_target_properties(sylva_python PROPERTIES OUTPUT_NAME _sylva LIBRARY_OUTPUT_DIRECTORY "${SYLVA_PYTHON_DIR}")
 target_link_libraries(sylva_python PRIVATE sylva::sylva)
+# Shipped models by name (data/models/<name>), as the CLI's --model NAME.
+target_compile_definitions(sylva_python PRIVATE SYLVA_SOURCE_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 target_include_directories(sylva_python SYSTEM PRIVATE ${Python3_NumPy_INCLUDE_DIRS})
 sylva_set_warnings(sylva_python)
 # The pure-Python part of the package sits beside the extension.

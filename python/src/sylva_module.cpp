@@ -137,9 +137,20 @@ struct PyCloudClassifier {
   std::shared_ptr<const sylva::terrain::CloudClassifier> model;
 };
 
+// As the CLI's --model: a folder holds model.json; a bare name that is not a path is a shipped
+// model of the source tree's data/models/.
+std::filesystem::path modelPath(const std::filesystem::path& given) {
+  if (std::filesystem::is_directory(given)) return given / "model.json";
+  const std::string text = given.string();
+  if (!std::filesystem::exists(given) && text.find('/') == std::string::npos && !given.has_extension()) {
+    const std::filesystem::path shipped = std::filesystem::path(SYLVA_SOURCE_DATA_DIR) / "models" / text / "model.json";
+    if (std::filesystem::is_regular_file(shipped)) return shipped;
+  }
+  return given;
+}
+
 PyCloudClassifier loadCloudClassifierFile(const std::filesystem::path& given) {
-  // A folder written by `sylva train structure --out DIR` holds DIR/model.json (as the CLI reads it).
-  const std::filesystem::path path = std::filesystem::is_directory(given) ? given / "model.json" : given;
+  const std::filesystem::path path = modelPath(given);
   if (!std::filesystem::is_regular_file(path)) throw Error(path.string(), "model file not found");
   const nlohmann::json document = sylva::io::readJsonFile(path);
   const std::filesystem::path folder = path.parent_path();
@@ -264,7 +275,8 @@ PYBIND11_MODULE(_sylva, m) {
 
   py::class_<PyCloudClassifier>(m, "CloudClassifier", "A lidar structure classifier from `sylva train structure`")
       .def_static("load", &loadCloudClassifierFile, py::arg("path"),
-                  "Load a model file (or the folder `sylva train structure --out` wrote).")
+                  "Load a model file, the folder `sylva train structure --out` wrote, or a shipped model by name "
+                  "(oakland-structure, oakland-munoz, rellis-ouster-structure).")
       .def_property_readonly("method", [](const PyCloudClassifier& c) { return c.model->method(); })
       .def_property_readonly("classes",
                              [](const PyCloudClassifier& c) {

@@ -138,3 +138,17 @@ def test_structure_classifier_matches_the_cli(tmp_path):
     assert names[np.bincount(foliage[foliage >= 0]).argmax()] == "scatter"
     report = json.loads((tmp_path / "classes" / "report.json").read_text())
     assert report["classes"] == names
+
+
+@pytest.mark.skipif(not Path("../shared/data/rellis3d-example").is_dir(), reason="../shared/data/rellis3d-example is missing")
+def test_a_shipped_model_by_name_classifies_like_the_cli(tmp_path):
+    scan = Path("../shared/data/rellis3d-example/000104.bin")
+    run_cli("classify", "cloud", "--method", "structure", "--model", "oakland-structure", "--input", scan,
+            "--out", tmp_path / "c", "--no-ply", "-q")
+    model = sylva.StructureClassifier.load("oakland-structure")
+    assert model.classes == ["scatter", "linear", "surface"]
+    labels = model.classify(sylva.read_cloud(scan))
+    cli = sylva.read_labels(tmp_path / "c" / "000104.label").astype(np.int64)
+    cli[cli == 65535] = -1
+    assert np.array_equal(labels, cli)
+    assert (labels == -1).sum() == 53364  # the scan's "no return" points
