@@ -11,6 +11,7 @@ packages=(
   libsvm-dev libnanoflann-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
+  chromium
 )
 
 missing=()

@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
   sylva::cli::registerDatasetCommand(app, ctx);
   sylva::cli::registerProjectCommand(app, ctx);
   sylva::cli::registerMapCommand(app, ctx);
+  sylva::cli::registerReportCommand(app, ctx);
   sylva::cli::registerDepthCommand(app, ctx);
   sylva::cli::registerEvalDepthCommand(app, ctx);
   sylva::cli::registerBenchDepthCommand(app, ctx);

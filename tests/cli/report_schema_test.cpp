@@ -130,6 +130,8 @@ TEST_F(ReportSchema, EveryCommandWritesTheSchema) {
     c.check(path("proj/report.json"), "project");
     ok(run({"map", "--cloud", path("scan.bin"), "--resolution", "1", "--length", "20", "--out", path("map"), "-q"}));
     c.check(path("map/report.json"), "map");
+    ok(run({"report", "--runs", path("map"), path("proj"), "--out", path("html"), "-q"}));
+    c.check(path("html/report.json"), "report");
   }
   // A small textured image with a slanted-plane disparity, a third of it missing.
   {
