@@ -1,13 +1,16 @@
 // sylva demo: the built-in end-to-end run. Renders one synthetic scene per lighting group of
 // Table 6.1 twice — under sun and sky only, and with the camera's active 870 nm NIR source — from
-// the baked spectra (no external data needed), runs the index detector with NDVI and with MNDVI,
-// evaluates every run against the scenes' truth and summarises IoU per lighting group.
+// the baked spectra (no external data needed), runs the spreading detector of ch. 6 with the
+// parameter file learned on synthetic scenes beside the index detector with NDVI and with MNDVI,
+// evaluates every run against the scenes' truth, summarises IoU per lighting group and writes one
+// HTML page of it all (sylva report).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
 
 #include "cli_util.hpp"
+#include "html_report.hpp"
 #include "command.hpp"
 #include "interrupt.hpp"
 #include "output_folder.hpp"
@@ -26,6 +29,8 @@ struct DemoMethod {
   std::string name;   // output sub-folder and JSON key
   std::string label;  // column header of the summary
   vegetation::IndexDetectorParams params;
+  // Shipped spreading parameter set per light ("synthetic", "synthetic_led"); empty = index method.
+  std::string spreadingSun, spreadingLed;
 };
 
 // NDVI >= 0.3 is `sylva detect`'s default (the CWFID baseline); MNDVI >= 0.956 is eta_low of §6.4,
@@ -39,7 +44,11 @@ std::vector<DemoMethod> demoMethods() {
   vegetation::IndexDetectorParams mndvi = ndvi;
   mndvi.index = spectral::IndexKind::Mndvi;
   mndvi.threshold = 0.956;
-  return {{"ndvi", "NDVI>=0.3", ndvi}, {"mndvi", "MNDVI>=0.956", mndvi}};
+  // The spreading detector with the parameter files learned on synthetic scenes of other seeds
+  // (data/params/spreading_synthetic*.json; the LED file for the active-NIR scenes).
+  return {{"ndvi", "NDVI>=0.3", ndvi, "", ""},
+          {"mndvi", "MNDVI>=0.956", mndvi, "", ""},
+          {"spreading", "spreading", ndvi, "synthetic", "synthetic_led"}};
 }
 
 struct DemoLight {
@@ -121,6 +130,12 @@ void runDemo(const DemoOptions& o, Context& ctx) {
       DetectRun run;
       run.items = dataset.items;
       run.params = m.params;
+      std::unique_ptr<vegetation::Detector> spreading;
+      const std::string spreadingSet = light.activeNir ? m.spreadingLed : m.spreadingSun;
+      if (!spreadingSet.empty()) {
+        spreading = vegetation::makeDetector("spreading@params=" + resolveParamsFile(spreadingSet).string());
+        run.detector = spreading.get();
+      }
       run.outDir = out / light.name / m.name;
       run.inputs = {{"dataset", dataset.spec}};
       runIndexDetection(run, ctx);
@@ -131,7 +146,7 @@ void runDemo(const DemoOptions& o, Context& ctx) {
       runs[key] = {{"label", m.label + " " + light.label},
                    {"active_nir", light.activeNir},
                    {"dataset", dataset.spec},
-                   {"parameters", paramsJson(m.params)},
+                   {"parameters", spreading ? spreading->parameters() : paramsJson(m.params)},
                    {"outputs", report.relative(run.outDir)},
                    {"metrics", ev.json["metrics"]}};
       report.addItem(key, {{"label", m.label + " " + light.label}, {"metrics", ev.json["metrics"]}});
@@ -163,7 +178,8 @@ void runDemo(const DemoOptions& o, Context& ctx) {
                   ", 8-bit R,G,B,NIR, baked spectra, seed " + std::to_string(o.seed) +
                   "): one per lighting group of Table 6.1, under sun + sky (" + (out / "sun/scenes").string() +
                   ") and again with the active 870 nm NIR source (" + (out / "led/scenes").string() + ")\n";
-  s += "detector: vegetation index >= fixed threshold (NDVI 0.3, MNDVI 0.956 = eta_low of §6.4)\n\n";
+  s += "detectors: vegetation index >= fixed threshold (NDVI 0.3, MNDVI 0.956 = eta_low of §6.4) and the "
+       "spreading detector of ch. 6 (data/params/spreading_synthetic.json, _led for the LED scenes)\n\n";
   s += "IoU (vegetation, truth includes dry plants) per lighting group\n";
   const std::size_t w0 = 16, w = 19;
   std::string header = "group";
@@ -183,9 +199,19 @@ void runDemo(const DemoOptions& o, Context& ctx) {
   s += rule + "\n";
   row("mean", [](const eval::VegetationReport& r) { return r.mean().iou; });
   row("pooled", [](const eval::VegetationReport& r) { return r.pooled().iou(); });
-  s += "\nper run (" + out.string() + "/{sun,led}/{ndvi,mndvi}/): <id>_mask.png, <id>_score.tiff, "
+  s += "\nper run (" + out.string() + "/{sun,led}/{ndvi,mndvi,spreading}/): <id>_mask.png, <id>_score.tiff, "
        "<id>_overlay.png, report.json, eval.json\nall metrics: " + (out / "eval.json").string() +
        "\nwhy MNDVI and the LED do not help here: docs/methods.md, \"synth v1\", claim test\n";
+
+  // One page of every run (tables, overlays, timings): sylva report over the run folders.
+  std::vector<ReportRun> pages;
+  for (const DemoLight& light : kLights)
+    for (const DemoMethod& m : methods) pages.push_back(readReportRun(out / light.name / m.name));
+  HtmlReportOptions pageOptions;
+  pageOptions.maxPicturesPerRun = 2;
+  const fs::path html = out / "report.html";
+  io::writeFileAtomic(html, buildHtmlReport(pages, pageOptions).html);
+  s += "\nopen " + fs::absolute(html).string() + "  (every run on one page: tables, overlays, timings)\n";
   io::writeFileAtomic(out / "summary.txt", s);
 
   report.extra()["scenes"] = scenes;
@@ -210,10 +236,11 @@ void registerDemoCommand(CLI::App& app, Context& ctx) {
   cmd->footer(
       "Needs no external data. Writes, for LIGHT in sun (sun + sky) and led (plus the active NIR\n"
       "source): DIR/LIGHT/scenes/ (one scene per lighting group, manifest.csv: the dataset\n"
-      "synthetic:DIR/LIGHT/scenes), DIR/LIGHT/ndvi/ (NDVI >= 0.3) and DIR/LIGHT/mndvi/ (MNDVI >= 0.956),\n"
+      "synthetic:DIR/LIGHT/scenes), DIR/LIGHT/ndvi/ (NDVI >= 0.3), DIR/LIGHT/mndvi/ (MNDVI >= 0.956) and\n"
+      "DIR/LIGHT/spreading/ (the spreading detector, data/params/spreading_synthetic[_led].json),\n"
       "each with <id>_mask.png, <id>_score.tiff, <id>_overlay.png, report.json and eval.json;\n"
-      "DIR/eval.json (metrics of sun/ndvi at the top, every run under \"runs\"), DIR/report.json and\n"
-      "DIR/summary.txt, which is also printed.\n\n"
+      "DIR/eval.json (metrics of sun/ndvi at the top, every run under \"runs\"), DIR/report.html (every\n"
+      "run on one page, as sylva report makes it), DIR/report.json and DIR/summary.txt, which is also printed.\n\n"
       "Examples:\n"
       "  sylva demo --out demo-out\n"
       "  sylva demo --out demo-7 --seed 7 --size 320x240");

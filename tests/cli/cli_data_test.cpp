@@ -69,7 +69,7 @@ TEST_F(CliData, DemoRunsWithoutSharedData) {
   EXPECT_EQ(ev["count"].get<int>(), 5);
   EXPECT_TRUE(ev["metrics"]["mean"]["iou"].is_number());
   EXPECT_EQ(ev["metrics"]["per_group"].size(), 5u);
-  for (const char* run : {"sun/ndvi", "sun/mndvi", "led/ndvi", "led/mndvi"}) {
+  for (const char* run : {"sun/ndvi", "sun/mndvi", "sun/spreading", "led/ndvi", "led/mndvi", "led/spreading"}) {
     ASSERT_TRUE(ev["runs"].contains(run)) << run;
     EXPECT_EQ(ev["runs"][run]["metrics"]["per_item"].size(), 5u) << run;
     for (const char* id : {"good_001", "shadow_001"})
@@ -79,6 +79,14 @@ TEST_F(CliData, DemoRunsWithoutSharedData) {
   }
   EXPECT_TRUE(fs::exists(out / "led" / "scenes" / "manifest.csv"));
   EXPECT_TRUE(fs::exists(out / "report.json"));
+  // The tour's point: the spreading detector beats the NDVI threshold on the same scenes, and the
+  // one page of it all is where the summary says.
+  EXPECT_GT(ev["runs"]["sun/spreading"]["metrics"]["mean"]["iou"].get<double>(),
+            ev["runs"]["sun/ndvi"]["metrics"]["mean"]["iou"].get<double>());
+  const std::string html = readText(out / "report.html");
+  EXPECT_NE(html.find("spreading"), std::string::npos);
+  EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
+  EXPECT_NE(r.out.find("open " + fs::absolute(out / "report.html").string()), std::string::npos) << r.out;
 }
 
 }  // namespace

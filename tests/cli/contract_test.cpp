@@ -366,8 +366,8 @@ TEST_F(CliContract, SimulatorWritesAnSrgbDisplayImage) {
 TEST_F(CliContract, DemoAndTrainingSayWhichStageTheyAreIn) {
   CliResult r = run({"demo", "--size", "48x32", "--out", path("demo")});
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.err.find("demo [1/6] render sun scenes"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("demo [3/6] detect + eval sun/mndvi: [1/5]"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("demo [1/8] render sun scenes"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("demo [3/8] detect + eval sun/mndvi: [1/5]"), std::string::npos) << r.err;
   r = run({"train", "spreading", "--dataset", "synthetic:" + path("demo/sun/scenes"), "--tau-up", "0.4", "--tau-low",
            "0.2", "--eta-up", "0.95", "--eta-low", "0.9", "--learn", "thresholds", "--out", path("params")});
   ASSERT_EQ(r.code, 0) << r.err;
