@@ -339,4 +339,18 @@ std::vector<FrameCompensation> compensateSequence(const std::vector<cv::Mat>& gr
   return out;
 }
 
+std::vector<cv::Mat> registerFrames(const std::vector<cv::Mat>& frames, const std::vector<FrameCompensation>& motion,
+                                    std::vector<cv::Mat>* valid) {
+  if (frames.size() != motion.size()) throw Error("frames", "one compensation per frame expected");
+  std::vector<cv::Mat> out(frames.size());
+  if (valid) valid->assign(frames.size(), cv::Mat());
+  cv::parallel_for_(cv::Range(0, static_cast<int>(frames.size())), [&](const cv::Range& r) {
+    for (int k = r.start; k < r.end; ++k) {
+      const auto i = static_cast<std::size_t>(k);
+      out[i] = alignToReference(frames[i], motion[i].motion, valid ? &(*valid)[i] : nullptr);
+    }
+  });
+  return out;
+}
+
 }  // namespace sylva::passability

@@ -124,6 +124,11 @@ std::vector<FrameCompensation> compensateSequence(const std::vector<cv::Mat>& gr
                                                   const CompensationParams& params,
                                                   const std::vector<RigidImageMotion>& imu = {});
 
+// Each frame resampled into frame 0's grid by its compensation (alignToReference); `valid`
+// receives one CV_8U mask per frame (255 where the frame has data). Sizes must match.
+std::vector<cv::Mat> registerFrames(const std::vector<cv::Mat>& frames, const std::vector<FrameCompensation>& motion,
+                                    std::vector<cv::Mat>* valid = nullptr);
+
 // Single-channel float32 [0, 1] copy of a grey or BGR frame (any depth, by its type's full scale).
 cv::Mat toGreyFloat(const cv::Mat& frame);
 
