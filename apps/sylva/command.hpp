@@ -62,5 +62,7 @@ void registerProjectCommand(CLI::App& app, Context& ctx);  // `sylva project` (i
 void registerDepthCommand(CLI::App& app, Context& ctx);      // `sylva depth correct`
 void registerEvalDepthCommand(CLI::App& app, Context& ctx);  // after registerEvalCommand
 void registerBenchDepthCommand(CLI::App& app, Context& ctx);
+void registerPassableCommand(CLI::App& app, Context& ctx);  // `sylva passable` (issue 17)
+void registerBenchPassableCommand(CLI::App& app, Context& ctx);
 
 }  // namespace sylva::cli

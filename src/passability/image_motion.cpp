@@ -75,4 +75,20 @@ RigidImageMotion fitRigidMotion(const std::vector<cv::Point2d>& ref, const std::
   return {sol[0], sol[1], sol[2]};
 }
 
+RigidImageMotion motionFromCameraRotation(const cv::Matx33d& R0, const cv::Matx33d& Rk, const cv::Matx33d& K,
+                                          cv::Size size) {
+  const cv::Matx33d toMoved = K * Rk.t() * R0 * K.inv();
+  std::vector<cv::Point2d> ref, moved;
+  constexpr int kGrid = 5;
+  for (int j = 0; j < kGrid; ++j)
+    for (int i = 0; i < kGrid; ++i) {
+      const cv::Vec3d p((size.width - 1) * i / double(kGrid - 1), (size.height - 1) * j / double(kGrid - 1), 1.0);
+      const cv::Vec3d q = toMoved * p;
+      if (!(q[2] > 0)) throw Error("motionFromCameraRotation", "the rotation turns the view by 90 degrees or more");
+      ref.emplace_back(p[0], p[1]);
+      moved.emplace_back(q[0] / q[2], q[1] / q[2]);
+    }
+  return fitRigidMotion(ref, moved, size);
+}
+
 }  // namespace sylva::passability

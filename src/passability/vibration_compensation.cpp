@@ -165,12 +165,27 @@ MotionEstimate LsMotionEstimator::estimate(const cv::Mat& moved, const RigidImag
     const int iterations = l == 0 ? params_.finestIterations : params_.iterations;
     for (int it = 0; it < iterations; ++it) {
       RigidImageMotion m{est.motion.dx * s, est.motion.dy * s, est.motion.theta};
-      cv::Mat valid;
-      const cv::Mat aligned = alignToReference(img, m, &valid);
+      const cv::Mat aligned = alignToReference(img, m);
       cv::Mat residual = aligned - ref.image;
-      cv::Mat use = valid & ref.use;
+      // Used pixels: the reference's, where p' lies inside the moved frame with a 1 px margin
+      // (its bilinear footprint is real data); p' is affine in p, so test it per pixel directly.
+      cv::Mat use = ref.use.clone();
+      {
+        const cv::Mat a = motionMatrix(m, sz);
+        const double a00 = a.at<double>(0, 0), a01 = a.at<double>(0, 1), a02 = a.at<double>(0, 2);
+        const double a10 = a.at<double>(1, 0), a11 = a.at<double>(1, 1), a12 = a.at<double>(1, 2);
+        for (int y = 0; y < sz.height; ++y) {
+          std::uint8_t* u = use.ptr<std::uint8_t>(y);
+          for (int x = 0; x < sz.width; ++x) {
+            const double px = a00 * x + a01 * y + a02, py = a10 * x + a11 * y + a12;
+            if (px < 1 || py < 1 || px > sz.width - 2 || py > sz.height - 2) u[x] = 0;
+          }
+        }
+      }
       const double sigma = it == 0 && l == static_cast<int>(levels_.size()) - 1 ? 0 : robustScale(residual, use);
       const double cutoff = params_.tukeyC * std::max(sigma, 1e-4);
+      // At full resolution of a large frame every other row and column is plenty (>= 40k samples).
+      const int stride = l == 0 && sz.area() >= 160000 ? 2 : 1;
       std::vector<LsSums> rows(static_cast<std::size_t>(sz.height));
       cv::parallel_for_(cv::Range(0, sz.height), [&](const cv::Range& range) {
         for (int y = range.start; y < range.end; ++y) {
@@ -180,7 +195,11 @@ MotionEstimate LsMotionEstimator::estimate(const cv::Mat& moved, const RigidImag
           const std::uint8_t* u = use.ptr<std::uint8_t>(y);
           LsSums acc;
           const double yc = y - cy;
-          for (int x = 0; x < sz.width; ++x) {
+          if (y % stride) {
+            rows[static_cast<std::size_t>(y)] = acc;
+            continue;
+          }
+          for (int x = 0; x < sz.width; x += stride) {
             if (!u[x]) continue;
             double w = 1.0;
             if (sigma > 0) {

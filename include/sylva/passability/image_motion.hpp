@@ -48,4 +48,13 @@ double endpointErrorPx(const RigidImageMotion& a, const RigidImageMotion& b, cv:
 RigidImageMotion fitRigidMotion(const std::vector<cv::Point2d>& ref, const std::vector<cv::Point2d>& moved,
                                 cv::Size size, const std::vector<double>& weights = {});
 
+// The image motion of a pure camera rotation (an IMU's attitude, or the simulator's pose file
+// standing in for one): R0 / Rk = rotations camera -> world of the reference and the moved frame
+// (camera axes x right, y down, z forward), K = pinhole intrinsics. A reference pixel's ray d is
+// seen along Rk^T R0 d in the moved frame; the rigid motion is the least-squares fit of the
+// resulting p -> p' over a 5 x 5 grid of the frame. Translation is ignored (vibration moves the
+// camera by millimetres: parallax far below a pixel for a scene metres away).
+RigidImageMotion motionFromCameraRotation(const cv::Matx33d& R0, const cv::Matx33d& Rk, const cv::Matx33d& K,
+                                          cv::Size size);
+
 }  // namespace sylva::passability

@@ -42,10 +42,10 @@ namespace sylva::passability {
 struct LsMotionParams {
   int levels = 4;              // pyramid levels (the coarsest is halved levels - 1 times); fewer when the frame is small
   int iterations = 8;          // Gauss-Newton iterations per level
-  int finestIterations = 4;    // iterations at full resolution (the expensive level)
+  int finestIterations = 6;    // iterations at full resolution (the expensive level)
   double smoothingSigma = 1.0; // Gaussian pre-smoothing of each level before the gradients (pixels)
   double tukeyC = 4.685;       // biweight constant (in units of the robust residual scale)
-  double convergencePx = 0.01; // converged when the last update moves no pixel more than this (full-resolution px)
+  double convergencePx = 0.05; // converged when the last update moves no pixel more than this (full-resolution px)
   static const ParamTable<LsMotionParams>& table();
 };
 
