@@ -5,7 +5,7 @@
 //
 // PICTURE: one row of the run's first frame with the passable classes (passable.png) | the MAF
 // over the frame | the mean flow magnitude (flow_magnitude.tiff, colour map, 0..99th percentile)
-// | the superpixel resistance (black = 0 .. white = 1, blue = not vegetation), each at most 320 px
+// | the superpixel resistance (black = 0 .. white = 1, blue = not vegetation), each at most 240 px
 // wide. With --gt (CDnet ground truth gtNNNNNN.png, 255 = moving object): prints JSON with the
 // moving-object pixels of the window (union over its frames) and the share of them the run
 // classified as passable vegetation.
@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
   resistancePicture.convertTo(resistancePicture, CV_8UC3, 255.0);
   resistancePicture.setTo(cv::Scalar(120, 40, 0), undefined);
 
-  const double scale = std::min(1.0, 320.0 / passable.cols);
+  const double scale = std::min(1.0, 240.0 / passable.cols);
   std::vector<cv::Mat> tiles;
   for (const cv::Mat* m : std::vector<const cv::Mat*>{&passable, &mafPicture, &flowPicture, &resistancePicture}) {
     cv::Mat t;

@@ -29,12 +29,27 @@ cv::Mat readBlowFrame(const fs::path& file) {
   return m;
 }
 
+// The MDV: vegetation in the window's first frame and in at least 90 % of the frames after the
+// blow. A car or a person passing behind (or in front of) the plants during the blow takes the
+// pixels out of the vegetation class while it is there, so it cannot turn a vegetation pixel of the
+// first frame into "moving vegetation" (CDnet fall); blown plants stay vegetation while they move.
 cv::Mat vegetationMask(const PassableRun& run, const std::string& spec) {
-  const std::size_t first = static_cast<std::size_t>(run.window.first);
-  const MultispectralImage image =
-      run.folder.nir.empty() ? io::readImage("rgb", {run.folder.frames[first]})
-                             : io::readImage("rgb+nir", {run.folder.frames[first], run.folder.nir[first]});
-  return vegetation::makeDetector(spec)->detect(image).mask;
+  const auto detector = vegetation::makeDetector(spec);
+  const auto maskOf = [&](int k) {
+    const std::size_t i = static_cast<std::size_t>(run.window.first + k);
+    const MultispectralImage image = run.folder.nir.empty() ? io::readImage("rgb", {run.folder.frames[i]})
+                                                            : io::readImage("rgb+nir", {run.folder.frames[i], run.folder.nir[i]});
+    return cv::Mat(detector->detect(image).mask != 0);
+  };
+  const cv::Mat first = maskOf(0);
+  std::vector<cv::Mat> after(static_cast<std::size_t>(run.window.after));
+  cv::parallel_for_(cv::Range(0, run.window.after), [&](const cv::Range& r) {
+    for (int k = r.start; k < r.end; ++k) after[static_cast<std::size_t>(k)] = maskOf(run.window.before + k);
+  });
+  cv::Mat votes = cv::Mat::zeros(first.size(), CV_16UC1);
+  for (const cv::Mat& m : after) cv::add(votes, cv::Scalar(1), votes, m, CV_16U);
+  const int needed = static_cast<int>(std::ceil(0.9 * run.window.after - 1e-9));
+  return first & (votes >= needed);
 }
 
 cv::Mat simulatorJet(const PassableRun& run) {

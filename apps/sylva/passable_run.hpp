@@ -3,7 +3,9 @@
 // map of a simulator run, and the library call.
 //
 // - MDV: --vegetation SPEC (vegetation/detector.hpp grammar); default index:vinorm when the frames
-//   have NIR (simulator runs: VI_norm of §7.2.3), spreading (its RGB-only mode) for colour frames.
+//   have NIR (simulator runs: VI_norm of §7.2.3), spreading (its RGB-only mode) for colour frames;
+//   a pixel is in the MDV when the detector finds vegetation there in the window's first frame and
+//   in at least 90 % of the frames after the blow (things passing through are not vegetation).
 // - Jet map (simulator runs, unless --no-jet): g of passability/blower_jet.hpp at the surface of each
 //   pixel of the first frame (its depth, camera pose and motion.yaml's blower pose).
 // - Bad input: mixed frame sizes (Error naming the file that differs), fewer frames than M + N

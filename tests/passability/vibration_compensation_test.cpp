@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -57,6 +58,11 @@ std::vector<double> recoveryErrors(const std::vector<cv::Mat>& frames, Compensat
       est = FeatureMotionEstimator(frames[k], {}, params.features).estimate(moved);
     errors.push_back(endpointErrorPx(est.motion, truth[k], frames[k].size()));
   }
+  std::vector<double> sorted = errors;
+  std::sort(sorted.begin(), sorted.end());
+  std::printf("[ compensation ] %s: median %.4f px, max %.4f px over %zu pairs\n",
+              method == CompensationMethod::LeastSquares ? "least squares" : "feature tracks", sorted[sorted.size() / 2],
+              sorted.back(), sorted.size());
   return errors;
 }
 
