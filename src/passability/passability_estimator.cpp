@@ -61,6 +61,8 @@ const ParamTable<PassabilityParams>& PassabilityParams::table() {
           .flag("jetNormalise", &P::jetNormalise, "divide the mobility by the jet strength (with a jet map)")
           .real("minJet", &P::minJet, {0.0, 1.0, true, false}, "jet strength below this: outside the jet, not scored")
           .real("mobilityScale", &P::mobilityScale, Bounds::above(0), "normalised mobility of resistance 0.5 (px/frame)")
+          .real("minMovingShare", &P::minMovingShare, Bounds::between(0, 1),
+                "a superpixel with fewer MPDV pixels (share of its vegetation) resists fully")
           .real("passableResistance", &P::passableResistance, Bounds::between(0, 1),
                 "superpixel resistance at most this: passable")
           .real("lowHeightM", &P::lowHeightM, Bounds::atLeast(0), "§7.5: vegetation at most this high is passable (m)")
@@ -146,17 +148,30 @@ PassabilityResult PassabilityEstimator::estimate(const BlowSequence& seq) const 
     }
   }
   out.superpixels = segmentation::segmentImage(seq.frames.front(), params_.superpixels);
-  std::vector<std::vector<float>> perRegion(static_cast<std::size_t>(std::max(0, out.superpixels.count)));
+  // Per superpixel: the median resistance of its moving (MPDV) pixels when they are at least
+  // minMovingShare of its vegetation pixels, else 1 (too little of it moved to be dynamic).
+  const std::size_t regions = static_cast<std::size_t>(std::max(0, out.superpixels.count));
+  std::vector<std::vector<float>> moving(regions);
+  std::vector<int> vegetationPixels(regions, 0);
   for (int y = 0; y < size.height; ++y) {
     const int* lab = out.superpixels.labels.ptr<int>(y);
     const float* r = out.resistance.ptr<float>(y);
-    for (int x = 0; x < size.width; ++x)
-      if (lab[x] >= 0 && std::isfinite(r[x])) perRegion[static_cast<std::size_t>(lab[x])].push_back(r[x]);
+    const std::uint8_t* dyn = out.mpdv.ptr<std::uint8_t>(y);
+    for (int x = 0; x < size.width; ++x) {
+      if (lab[x] < 0 || !std::isfinite(r[x])) continue;
+      const auto i = static_cast<std::size_t>(lab[x]);
+      ++vegetationPixels[i];
+      if (dyn[x]) moving[i].push_back(r[x]);
+    }
   }
-  std::vector<float> regionMedian(perRegion.size(), kNaN);
-  for (std::size_t i = 0; i < perRegion.size(); ++i) {
-    auto& v = perRegion[i];
-    if (v.empty()) continue;
+  std::vector<float> regionMedian(regions, kNaN);
+  for (std::size_t i = 0; i < regions; ++i) {
+    auto& v = moving[i];
+    if (vegetationPixels[i] == 0) continue;
+    if (static_cast<double>(v.size()) < params_.minMovingShare * vegetationPixels[i] || v.empty()) {
+      regionMedian[i] = 1.0f;
+      continue;
+    }
     const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
     std::nth_element(v.begin(), mid, v.end());
     regionMedian[i] = *mid;

@@ -19,7 +19,7 @@
 //   given, else n = mobility, (6) pixel resistance r = 1 / (1 + n / mobilityScale) inside the MPDV,
 //   1 for vegetation outside it (a plant that did not move resists), NaN outside the MDV,
 //   (7) FH superpixels of frame 0 (segmentation::ImageParams), per superpixel the median r of its
-//   vegetation pixels, (8) a vegetation pixel is passable when its superpixel's resistance
+//   MPDV pixels when they are at least minMovingShare of its vegetation pixels, else 1, (8) a vegetation pixel is passable when its superpixel's resistance
 //   <= passableResistance, or (§7.5) when its height is known and <= lowHeightM (low grass that
 //   barely moves); every other vegetation pixel is non-passable; the rest is not vegetation.
 //   The scored region ("inside the jet", §7.5) is g >= minJet where a jet map is given.
@@ -47,10 +47,11 @@ struct PassabilityParams {
   CompensationParams compensation;
   BackgroundParams background;
   FlowMethod flow = FlowMethod::Farneback;  // §7.4: Farnebäck (2003)
-  double flowScale = 0.5;        // flow on frames resized by this (speed); mobility in full-resolution px
+  double flowScale = 1.0;        // flow on frames resized by this (< 1: speed, but small plants blur into their surroundings)
   bool jetNormalise = true;      // divide the mobility by the jet strength g (when a jet map is given)
   double minJet = 0.05;          // g below this: outside the jet (not scored; the divisor's floor)
   double mobilityScale = 0.5;    // n at which the resistance is 0.5 (px per frame)
+  double minMovingShare = 0.2;   // superpixels with fewer MPDV pixels (share of their vegetation) resist fully
   double passableResistance = 0.5;  // superpixel resistance at most this: passable
   double lowHeightM = 0.3;       // §7.5: vegetation at most this high is passable (when height is known)
   segmentation::ImageParams superpixels{0.5, 200.0, 50, 4, 0, 0.0};
