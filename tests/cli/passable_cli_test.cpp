@@ -199,6 +199,26 @@ TEST_F(PassableCli, RunsOnAPlainFolderOfRealFramesAndNeedsTheWindow) {
   EXPECT_NE(missing.errorLines()[0].find("--after"), std::string::npos);
 }
 
+TEST_F(PassableCli, CarsAndPeopleBehindTheTreeAreNotPassableVegetation) {
+  SYLVA_REQUIRE_DATA("cdnet-fall");
+  // Frames 1480..1499 (folder indices 20..39): a truck and cars pass behind the hedge and trees.
+  const CliResult r = run({"passable", "--frames", dataPath("cdnet-fall/input").string(), "--before", "10", "--after", "10",
+                           "--blow-start", "30", "--out", path("fall"), "-q"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const cv::Mat classes = cv::imread(path("fall/classes.png"), cv::IMREAD_GRAYSCALE);
+  cv::Mat moving;
+  for (int k = 1480; k < 1500; ++k) {
+    const cv::Mat gt = cv::imread(dataPath("cdnet-fall/groundtruth/gt00" + std::to_string(k) + ".png").string(), cv::IMREAD_GRAYSCALE);
+    moving = moving.empty() ? cv::Mat(gt == 255) : cv::Mat(moving | (gt == 255));
+  }
+  const int objects = cv::countNonZero(moving);
+  ASSERT_GT(objects, 10000);
+  const double passableShare = static_cast<double>(cv::countNonZero(moving & (classes == 1))) / objects;
+  std::printf("[ passable ] CDnet fall: %.4f of %d moving-object pixels passable\n", passableShare, objects);
+  EXPECT_LT(passableShare, 0.03);  // measured 0.011; the goal "none" is not met (docs/benchmarks.md)
+  EXPECT_GT(cv::countNonZero(cv::imread(path("fall/mpdv.png"), cv::IMREAD_GRAYSCALE)), 1000);  // the trees did move
+}
+
 TEST_F(PassableCli, BadInputGivesOneErrorLineNamingTheFileAndWritesNothing) {
   fs::create_directories(dir() / "mixed");
   cv::Mat a(40, 50, CV_8UC3, cv::Scalar(30, 90, 40)), b(44, 50, CV_8UC3, cv::Scalar(30, 90, 40));
