@@ -36,7 +36,7 @@ std::vector<double> numbersOf(const std::string& line) {
 }
 
 // "key: value" of a motion.yaml line (leading spaces ignored), or "".
-std::string yamlValue(const std::string& line, const std::string& key) {
+std::string motionYamlValue(const std::string& line, const std::string& key) {
   const auto start = line.find_first_not_of(' ');
   if (start == std::string::npos || line.compare(start, key.size() + 1, key + ":") != 0) return {};
   return line.substr(start + key.size() + 1);
@@ -71,8 +71,8 @@ BlowFolder scanBlowFolder(const fs::path& dir) {
     }
     std::ifstream yaml(dir / "motion.yaml");
     for (std::string line; std::getline(yaml, line);) {
-      if (const std::string v = yamlValue(line, "start_frame"); !v.empty()) f.blowStart = std::stoi(v);
-      if (const std::string v = yamlValue(line, "blower_to_world"); !v.empty())
+      if (const std::string v = motionYamlValue(line, "start_frame"); !v.empty()) f.blowStart = std::stoi(v);
+      if (const std::string v = motionYamlValue(line, "blower_to_world"); !v.empty())
         f.blowerToWorld = parseMatrix34(v, dir / "motion.yaml");
     }
     std::ifstream calib(dir / "calib.txt");

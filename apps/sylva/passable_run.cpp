@@ -33,7 +33,7 @@ cv::Mat readBlowFrame(const fs::path& file) {
 // blow. A car or a person passing behind (or in front of) the plants during the blow takes the
 // pixels out of the vegetation class while it is there, so it cannot turn a vegetation pixel of the
 // first frame into "moving vegetation" (CDnet fall); blown plants stay vegetation while they move.
-cv::Mat vegetationMask(const PassableRun& run, const std::string& spec) {
+cv::Mat blowVegetationMask(const PassableRun& run, const std::string& spec) {
   const auto detector = vegetation::makeDetector(spec);
   const auto maskOf = [&](int k) {
     const std::size_t i = static_cast<std::size_t>(run.window.first + k);
@@ -131,7 +131,7 @@ PassableRun preparePassableRun(const PassableRunOptions& o, const Context& ctx) 
   }
   run.sequence.before = run.window.before;
   run.vegetationSpec = !o.vegetation.empty() ? o.vegetation : run.folder.nir.empty() ? "spreading" : "index:vinorm";
-  run.sequence.vegetation = vegetationMask(run, run.vegetationSpec);
+  run.sequence.vegetation = blowVegetationMask(run, run.vegetationSpec);
   if (!o.imu.empty()) {
     run.imuFile = o.imu;
     const auto all = readImuFile(o.imu, run.folder, run.window.first, run.sequence.frames.front().size());

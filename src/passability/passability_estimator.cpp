@@ -12,7 +12,7 @@
 namespace sylva::passability {
 namespace {
 
-constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+constexpr float kNoResistance = std::numeric_limits<float>::quiet_NaN();
 
 cv::Mat greyU8(const cv::Mat& frame) {
   if (frame.channels() == 1) return frame;
@@ -129,7 +129,7 @@ PassabilityResult PassabilityEstimator::estimate(const BlowSequence& seq) const 
   ScopedStage stage(&out.timings, "resistance");
   const bool useJet = !seq.jet.empty();
   out.scored = useJet ? cv::Mat(seq.jet >= params_.minJet) : cv::Mat(size, CV_8UC1, cv::Scalar(255));
-  out.resistance = cv::Mat(size, CV_32FC1, cv::Scalar(kNaN));
+  out.resistance = cv::Mat(size, CV_32FC1, cv::Scalar(kNoResistance));
   for (int y = 0; y < size.height; ++y) {
     const std::uint8_t* veg = mdv.ptr<std::uint8_t>(y);
     const std::uint8_t* moving = out.mpdv.ptr<std::uint8_t>(y);
@@ -164,7 +164,7 @@ PassabilityResult PassabilityEstimator::estimate(const BlowSequence& seq) const 
       if (dyn[x]) moving[i].push_back(r[x]);
     }
   }
-  std::vector<float> regionMedian(regions, kNaN);
+  std::vector<float> regionMedian(regions, kNoResistance);
   for (std::size_t i = 0; i < regions; ++i) {
     auto& v = moving[i];
     if (vegetationPixels[i] == 0) continue;
@@ -176,7 +176,7 @@ PassabilityResult PassabilityEstimator::estimate(const BlowSequence& seq) const 
     std::nth_element(v.begin(), mid, v.end());
     regionMedian[i] = *mid;
   }
-  out.superpixelResistance = cv::Mat(size, CV_32FC1, cv::Scalar(kNaN));
+  out.superpixelResistance = cv::Mat(size, CV_32FC1, cv::Scalar(kNoResistance));
   out.classes = cv::Mat(size, CV_8UC1, cv::Scalar(static_cast<int>(PassClass::NotVegetation)));
   for (int y = 0; y < size.height; ++y) {
     const int* lab = out.superpixels.labels.ptr<int>(y);

@@ -40,7 +40,7 @@ std::vector<CsvMotion> readMotionCsv(const fs::path& file) {
   return out;
 }
 
-std::vector<cv::Matx34d> poses(const fs::path& file) {
+std::vector<cv::Matx34d> simulatorPoses(const fs::path& file) {
   std::ifstream in(file);
   std::vector<cv::Matx34d> out;
   for (std::string line; std::getline(in, line);) {
@@ -70,7 +70,7 @@ cv::Matx33d intrinsicsOf(const fs::path& calib) {
 // origin on the ground, so the camera also translates by millimetres: near ground moves more than
 // far ground, and the best rigid motion of the visible scene is the fair truth.
 passability::RigidImageMotion trueCameraMotion(const fs::path& sim, int ref, int k, cv::Size size) {
-  const auto all = poses(sim / "poses.txt");
+  const auto all = simulatorPoses(sim / "poses.txt");
   const cv::Matx33d kk = intrinsicsOf(sim / "calib.txt");
   char name[40];
   std::snprintf(name, sizeof name, "camera_%04d_depth.tiff", ref);
