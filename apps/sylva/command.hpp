@@ -64,5 +64,7 @@ void registerReportCommand(CLI::App& app, Context& ctx);   // `sylva report` (is
 void registerDepthCommand(CLI::App& app, Context& ctx);      // `sylva depth correct`
 void registerEvalDepthCommand(CLI::App& app, Context& ctx);  // after registerEvalCommand
 void registerBenchDepthCommand(CLI::App& app, Context& ctx);
+void registerPassableCommand(CLI::App& app, Context& ctx);  // `sylva passable` (issue 17)
+void registerBenchPassableCommand(CLI::App& app, Context& ctx);
 
 }  // namespace sylva::cli
