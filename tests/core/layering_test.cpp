@@ -30,7 +30,7 @@ namespace fs = std::filesystem;
 // the CLI). synth and sim still write their own files (generated scenes) and ml reads model files,
 // so they are not in this list; see docs/architecture.md "Layers".
 const std::set<std::string> kFileFreeModules = {"spectral", "segmentation", "features", "calibration",
-                                                "vegetation", "terrain",    "depth",    "passability", "eval"};
+                                                "vegetation", "terrain",    "depth",    "mapping",  "passability", "eval"};
 
 // Known exceptions, each exactly one (file, include) pair, each with its reason. Keep this empty.
 struct Allowed {
