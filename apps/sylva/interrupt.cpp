@@ -26,6 +26,9 @@ void installInterruptHandlers() {
   sa.sa_flags = SA_RESTART;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  // A file-size limit (RLIMIT_FSIZE) or a quota kills a process with SIGXFSZ by default, mid-write;
+  // ignored, the write fails with EFBIG instead and the atomic writers report it and clean up.
+  ::signal(SIGXFSZ, SIG_IGN);
 }
 
 bool interruptRequested() noexcept { return gSignal.load() != 0; }

@@ -7,7 +7,9 @@
 //   if (interruptRequested()) ...          // batch loops: stop, write the report, then
 //   throwIfInterrupted();                  // throws Interrupted, main prints the line, exit 130
 // Every file is written atomically (io/atomic_write.hpp), so stopping between writes leaves no
-// temporary; an item's products are all-or-nothing (product_writer.hpp).
+// temporary; an item's products are all-or-nothing (product_writer.hpp). It also ignores SIGXFSZ,
+// so a file-size limit or a full quota is a failed write (one error line, no partial file), not a
+// killed process.
 #pragma once
 
 #include <stdexcept>

@@ -63,22 +63,18 @@ void writeFileAtomic(const fs::path& path, std::string_view bytes) {
 
 void writeImageAtomic(const fs::path& path, const cv::Mat& image, const std::vector<int>& params) {
   if (image.empty()) throw Error(path.string(), "refusing to write an empty image");
-  ensureParent(path);
-  const fs::path tmp = temporarySibling(path);
+  // Encoded in memory, then written as bytes: cv::imwrite does not report a write that fails
+  // half-way (a full disk, a file-size limit) and would leave a truncated image to be renamed into
+  // place; writeFileAtomic checks every byte and the fsync.
+  std::vector<unsigned char> bytes;
   bool ok = false;
   try {
-    ok = cv::imwrite(tmp.string(), image, params);
+    ok = cv::imencode(path.extension().string(), image, bytes, params);
   } catch (const cv::Exception& e) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
     throw Error(path.string(), "cannot encode image: " + std::string(e.err));
   }
-  if (!ok) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw Error(path.string(), "cannot encode image in this format");
-  }
-  commit(tmp, path);
+  if (!ok) throw Error(path.string(), "cannot encode image in this format");
+  writeFileAtomic(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 void writeJsonAtomic(const fs::path& path, const nlohmann::json& json) {
