@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include <nlohmann/json.hpp>
+
 #include "sylva/calibration/projection.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/features/color.hpp"
@@ -31,6 +33,8 @@ const ParamTable<FusionParams>& FusionParams::table() {
                 "FH merge constant k (m x pixels)")
           .real("minSizeFraction", &P::minSizeFraction, Bounds{0, 1, false, false},
                 "smallest region as a fraction of the IoI pixels")
+          .real("colourWeight", &P::colourWeight, Bounds::atLeast(0),
+                "colour in the region graph: m of depth step per unit RGB contrast (0 = depth only)")
           .real("kappa", &P::kappa, Bounds{0, 1, false, false},
                 "HSV Value threshold (values / sourceMax)")
           .real("neighbourRadiusM", &P::neighbourRadiusM, Bounds::above(0),
@@ -71,6 +75,24 @@ void requireParts(const Frame& f) {
     throw Error(f.id, "fusion needs a camera, a scan and a rig (calibration::attachRig)");
 }
 
+// The joint region graph's vertices: (depth m, w R, w G, w B) with colour in values / sourceMax,
+// 0 where the depth is undefined (those pixels are outside the IoI mask and never get an edge).
+cv::Mat depthColourImage(const cv::Mat& dense, const MultispectralImage& image, double weight) {
+  const double s = weight / image.sourceMax();
+  cv::Mat depth = dense.clone();
+  depth.setTo(0, depth != depth);
+  std::vector<cv::Mat> planes = {depth};
+  for (Band b : {Band::Red, Band::Green, Band::Blue}) {
+    cv::Mat c;
+    image.band(b).convertTo(c, CV_32F, s);
+    c.setTo(0, c != c);
+    planes.push_back(c);
+  }
+  cv::Mat joint;
+  cv::merge(planes, joint);
+  return joint;
+}
+
 FrameRegions regionsOf(const Frame& frame, const FusionParams& p, StageTimings& timings) {
   requireParts(frame);
   const MultispectralImage& image = frame.camera()->image;
@@ -90,7 +112,9 @@ FrameRegions regionsOf(const Frame& frame, const FusionParams& p, StageTimings& 
   sp.sigma = p.segmentationSigma;
   sp.k = p.segmentationK;
   sp.minSize = std::max(1, static_cast<int>(p.minSizeFraction * cv::countNonZero(r.ioi)));
-  r.seg = segmentation::segmentDepth(dense, r.ioi, sp);
+  r.seg = p.colourWeight > 0 ? segmentation::segmentImage(depthColourImage(dense, image, p.colourWeight),
+                                                          sp, r.ioi)
+                             : segmentation::segmentDepth(dense, r.ioi, sp);
   lap("segmentation");
   // 2D: intensity statistics and HSV histograms per region.
   const int n = r.seg.count;
@@ -177,7 +201,7 @@ struct FusionModel {
   features::DistanceHistogram hs{};
   std::unique_ptr<features::QuadraticFormDistance> dq;
   std::unique_ptr<features::QuadraticHistogramDistance> dk;
-  std::unique_ptr<ml::SvmClassifier> svm;
+  std::unique_ptr<ml::Classifier> svm;
   ml::GridSearchResult grid;
   std::size_t regions = 0;
 
@@ -307,6 +331,67 @@ FusionResult FusionClassifier::classify(const Frame& frame) const {
   out.timings.add("classify", std::chrono::duration<double, std::milli>(t1 - t0).count());
   out.timings.setTotalMs(std::chrono::duration<double, std::milli>(t1 - start).count());
   return out;
+}
+
+nlohmann::json FusionClassifier::toDocument() const {
+  const detail::FusionModel& m = *model_;
+  const ml::Classifier::Files files = m.svm->toFiles("fusion.svm");
+  return {{"format", kFusionModelFormat},
+          {"version", 1},
+          {"method", "fusion"},
+          {"params", FusionParams::table().toJson(m.params)},
+          {"features", fusionFeatureNames(m.params.features)},
+          {"h_v", m.hv},
+          {"h_s", std::vector<double>(m.hs.begin(), m.hs.end())},
+          {"grid_search", {{"C", m.grid.bestC}, {"gamma", m.grid.bestGamma}, {"score", m.grid.bestScore}}},
+          {"training_regions", m.regions},
+          {"classifier", {{"sidecar", nlohmann::json::parse(files.sidecar)}, {"model", files.model}}}};
+}
+
+FusionClassifier FusionClassifier::fromDocument(const nlohmann::json& doc, const std::string& subject) {
+  if (!doc.is_object() || !doc.contains("format"))
+    throw Error(subject, "not a sylva model document (no \"format\")");
+  const std::string format = doc["format"].is_string() ? doc["format"].get<std::string>() : "?";
+  if (format != kFusionModelFormat) {
+    const std::string method = doc.contains("method") && doc["method"].is_string() ? doc["method"].get<std::string>() : "";
+    throw Error(subject, "is a " + format + (method.empty() ? "" : " (method " + method + ")") +
+                             " document, not a fusion model (train one with sylva train fusion)");
+  }
+  try {
+    if (doc.at("version").get<int>() != 1)
+      throw Error(subject, "fusion model version " + doc.at("version").dump() + " is not supported (1)");
+    auto model = std::make_unique<detail::FusionModel>();
+    FusionParams::table().readJson(model->params, doc.at("params"), "params");
+    model->params.validate("params");
+    model->hv = doc.at("h_v").get<std::vector<float>>();
+    if (static_cast<int>(model->hv.size()) != features::HsvHistogramParams{}.bins())
+      throw Error(subject, "h_v has " + std::to_string(model->hv.size()) + " bins, expected " +
+                               std::to_string(features::HsvHistogramParams{}.bins()));
+    for (double v : model->hv)
+      if (!std::isfinite(v)) throw Error(subject, "h_v holds a non-finite value");
+    const auto hs = doc.at("h_s").get<std::vector<double>>();
+    if (hs.size() != model->hs.size())
+      throw Error(subject, "h_s has " + std::to_string(hs.size()) + " bins, expected " + std::to_string(model->hs.size()));
+    std::copy(hs.begin(), hs.end(), model->hs.begin());
+    model->dq = std::make_unique<features::QuadraticFormDistance>(features::QuadraticFormDistance::fromModel(model->hv));
+    model->dk = std::make_unique<features::QuadraticHistogramDistance>(model->hs);
+    const nlohmann::json& gs = doc.at("grid_search");
+    model->grid.bestC = gs.at("C").get<double>();
+    model->grid.bestGamma = gs.at("gamma").get<double>();
+    model->grid.bestScore = gs.at("score").get<double>();
+    model->regions = doc.at("training_regions").get<std::size_t>();
+    const nlohmann::json& c = doc.at("classifier");
+    model->svm = ml::loadClassifierFromBytes(c.at("sidecar").dump(), c.at("model").get<std::string>(), subject);
+    if (model->svm->dims() != static_cast<int>(fusionFeatureNames(model->params.features).size()))
+      throw Error(subject, "classifier has " + std::to_string(model->svm->dims()) + " features, params.features says " +
+                               std::to_string(fusionFeatureNames(model->params.features).size()));
+    return FusionClassifier(std::move(model));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(subject, std::string("damaged fusion model: ") + e.what());
+  } catch (const Error& e) {
+    if (e.subject() == subject) throw;
+    throw Error(subject, e.what());
+  }
 }
 
 const FusionParams& FusionClassifier::params() const noexcept { return model_->params; }
