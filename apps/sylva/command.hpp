@@ -62,5 +62,6 @@ void registerProjectCommand(CLI::App& app, Context& ctx);  // `sylva project` (i
 void registerDepthCommand(CLI::App& app, Context& ctx);      // `sylva depth correct`
 void registerEvalDepthCommand(CLI::App& app, Context& ctx);  // after registerEvalCommand
 void registerBenchDepthCommand(CLI::App& app, Context& ctx);
+void registerTrainFusionCommand(CLI::App& app, Context& ctx);  // `sylva train fusion` (issue 14)
 
 }  // namespace sylva::cli

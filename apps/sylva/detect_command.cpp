@@ -5,6 +5,7 @@
 
 #include "cli_util.hpp"
 #include "command.hpp"
+#include "fusion_support.hpp"
 #include "output_folder.hpp"
 #include "sylva/io/dataset.hpp"
 #include "vegetation_run.hpp"
@@ -21,6 +22,10 @@ struct DetectOptions {
   double tau = vegetation::IndexDetectorParams{}.tau;
   double eta = vegetation::IndexDetectorParams{}.eta;
   std::string dataset;
+  std::string model;  // --method fusion
+  std::string split = "all";
+  CLI::Option* modelOpt = nullptr;
+  CLI::Option* splitOpt = nullptr;
   std::vector<std::string> inputs;
   std::string layout;
   std::string out;
@@ -88,7 +93,27 @@ std::unique_ptr<vegetation::Detector> makeMethod(const DetectOptions& o) {
   }
 }
 
+// --method fusion reads frames (camera + lidar + calibration) and a trained model.
+void runFusionDetect(const DetectOptions& o, Context& ctx) {
+  if (o.model.empty()) throw Error("--model", "--method fusion needs --model MODEL (from sylva train fusion)");
+  if (o.dataset.empty()) throw Error("--dataset", "--method fusion needs --dataset sim:DIR|rellis:DIR|semantickitti:DIR");
+  if (!o.inputs.empty()) throw Error("--input", "--method fusion reads frame datasets (--dataset), not image files");
+  for (const CLI::Option* opt : o.indexOnly)
+    if (opt->count()) throw Error(opt->get_name(), "does not apply with --method fusion");
+  if (o.spreading.given()) throw Error("--set", "does not apply with --method fusion (the model holds its parameters)");
+  FusionDetectRun run;
+  run.dataset = o.dataset;
+  run.split = o.split;
+  run.model = o.model;
+  run.outDir = o.out;
+  run.rerun = o.rerun;
+  runFusionDetection(run, ctx);
+}
+
 void runDetect(const DetectOptions& o, Context& ctx) {
+  if (o.method == "fusion") return runFusionDetect(o, ctx);
+  if (o.modelOpt->count()) throw Error("--model", "only applies with --method fusion");
+  if (o.splitOpt->count()) throw Error("--split", "only applies with --method fusion");
   if (o.deprecatedSeed)
     std::fprintf(stderr, "sylva: warning: --seed (the seed rule) is deprecated: use --seed-rule (--seed is a number "
                          "in every other command)\n");
@@ -145,7 +170,7 @@ void registerDetectCommand(CLI::App& app, Context& ctx) {
   auto opts = std::make_shared<DetectOptions>();
 
   veg->add_option("--method", opts->method,
-                  "'index' (with --index/--threshold/--seed) or a method spec: " + vegetation::detectorSpecSummary())
+                  "'index' (with --index/--threshold/--seed), 'fusion' (with --model) or a method spec: " + vegetation::detectorSpecSummary())
       ->capture_default_str();
   CLI::Option* idx =
       veg->add_option("--index", opts->index, "Vegetation index: " + knownIndices())->capture_default_str();
@@ -183,6 +208,9 @@ void registerDetectCommand(CLI::App& app, Context& ctx) {
   veg->add_option("--layout", opts->layout,
                   "Band layout of --input files, or of every dataset item (overrides the dataset's): " + knownLayouts());
   ds->excludes(in);
+  opts->modelOpt = veg->add_option("--model", opts->model, "--method fusion: model file from sylva train fusion");
+  opts->splitOpt = veg->add_option("--split", opts->split, "--method fusion: items of the dataset (io split grammar)")
+                       ->capture_default_str();
   veg->add_option("-o,--out", opts->out, "Output folder (new or empty; see --overwrite, --resume)")->required();
 
   veg->footer(
@@ -194,6 +222,10 @@ void registerDetectCommand(CLI::App& app, Context& ctx) {
       "<id>_texture.tiff/.png (texture confidence).\n"
       "Method specs: index:NAME (default threshold), index:NAME@T, index:NAME@otsu, index:vinorm@M/N,\n"
       "seed, seed@TAU/ETA, spreading, spreading@KEY=VALUE[/KEY=VALUE...] (docs/cli.md).\n"
+      "--method fusion --model MODEL --dataset sim:DIR|rellis:DIR|semantickitti:DIR (camera + lidar, ch. 4) writes\n"
+      "<id>_mask.png, <id>_known.png (255 = inside the image of interest; outside it the mask is 0 and the\n"
+      "score NaN: unknown, not other), <id>_score.tiff (SVM decision value) and <id>.label (per scan point:\n"
+      "0 vegetation, 1 other, 65535 not in the camera; the classes of the vegetation grouping).\n"
       "A bad item prints one 'sylva: error: <file>: <problem>' line and is skipped; the exit code is\n"
       "then 2 (1 when every item failed). OUT must be new or empty: --overwrite replaces an earlier run's\n"
       "files, --resume finishes an interrupted run. Ctrl-C stops after the current item (exit 130).\n\n"
@@ -206,6 +238,7 @@ void registerDetectCommand(CLI::App& app, Context& ctx) {
       "  sylva detect vegetation --dataset synthetic:demo-out/led/scenes --method index:mndvi@otsu --out OUT-mndvi\n"
       "  sylva detect vegetation --dataset synthetic:demo-out/sun/scenes --method spreading --params synthetic \\\n"
       "      --debug-images --set spreading.spreadScale=1.8 --out OUT-spreading\n"
+      "  sylva detect vegetation --method fusion --model fusion.json --dataset sim:sims --out OUT-fusion\n"
       "  sylva detect vegetation --input demo-out/sun/scenes/good_001_rgb.png demo-out/sun/scenes/good_001_nir.png \\\n"
       "      --layout rgb+nir --index savi --out OUT-savi");
   veg->callback([opts, &ctx] { runDetect(*opts, ctx); });

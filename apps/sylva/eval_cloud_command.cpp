@@ -42,7 +42,7 @@ void runEvalCloud(const EvalCloudOptions& o, Context& ctx) {
   if (!std::filesystem::is_directory(o.pred))
     throw Error(o.pred, "prediction folder not found (--pred takes the --out folder of sylva classify cloud)");
   const io::CloudDataset ds = io::openCloudDataset(o.dataset);
-  const io::LabelGrouping g = (o.grouping == "structure" || o.grouping == "munoz")
+  const io::LabelGrouping g = (o.grouping == "structure" || o.grouping == "munoz" || o.grouping == "vegetation")
                                   ? io::builtinGrouping(ds.kind + "-" + o.grouping)
                                   : io::resolveGrouping(o.grouping);
   std::vector<std::string> names;
@@ -212,7 +212,7 @@ void registerEvalCloudCommand(CLI::App& app, Context& ctx) {
       "cloud", "Per-point confusion, precision, recall, IoU and balanced accuracy of cloud classifications");
   auto o = std::make_shared<EvalCloudOptions>();
   cmd->add_option("--dataset", o->dataset, "Labelled clouds: oakland:DIR or rellis:DIR")->required();
-  cmd->add_option("--grouping", o->grouping, "structure | munoz | a grouping YAML file (must match the model)")
+  cmd->add_option("--grouping", o->grouping, "structure | munoz | vegetation (fusion .label files) | a grouping YAML file (must match the model)")
       ->capture_default_str();
   cmd->add_option("-p,--pred", o->pred, "Folder with <id>.label from 'sylva classify cloud'")->required();
   cmd->add_option("-o,--out", o->out,

@@ -64,7 +64,7 @@ TEST_F(HelpExamples, EveryHelpExampleRunsAsWritten) {
   fs::create_directories(work);
 
   const std::vector<std::string> commands = {
-      "", "synth", "synth scene", "dataset info", "relight", "index", "detect", "detect vegetation", "eval vegetation", "segment", "features",
+      "", "synth", "synth scene", "train fusion", "dataset info", "relight", "index", "detect", "detect vegetation", "eval vegetation", "segment", "features",
       "features color", "features texture", "train spreading", "train structure", "train", "classify cloud",
       "classify", "eval cloud", "eval", "bench", "bench segment", "bench texture", "bench features",
       "bench spreading", "bench structure", "project", "depth", "depth correct", "eval depth", "bench depth"};

@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 
 TEST(Grouping, EmbeddedCopiesAreIdenticalToTheFiles) {
   const auto names = builtinGroupingNames();
-  ASSERT_EQ(names.size(), 4u);
+  ASSERT_EQ(names.size(), 6u);
   for (const std::string& n : names) {
     const fs::path file = test::sourceDir() / "data" / "groupings" / builtinGroupingFile(n);
     ASSERT_TRUE(fs::exists(file)) << file;
@@ -31,6 +31,22 @@ TEST(Grouping, EmbeddedCopiesAreIdenticalToTheFiles) {
     EXPECT_EQ(fromFile.map, builtin.map);
   }
   EXPECT_THROW(builtinGrouping("oakland"), Error);
+}
+
+TEST(Grouping, VegetationGroupingsOfTheCameraLidarDatasets) {
+  const LabelGrouping k = builtinGrouping("semantickitti-vegetation");
+  ASSERT_EQ(k.classes.size(), 2u);
+  EXPECT_EQ(k.classes[0].name, "vegetation");
+  EXPECT_EQ(k.classes[1].name, "other");
+  EXPECT_EQ(k.classOf(70), 0);
+  EXPECT_EQ(k.classOf(71), 1);  // trunk: wood, not foliage
+  EXPECT_EQ(k.classOf(72), LabelGrouping::kIgnore);  // terrain: grass and soil under one label
+  EXPECT_EQ(k.classOf(40), 1);
+  EXPECT_EQ(k.classOf(0), LabelGrouping::kIgnore);
+  const LabelGrouping r = builtinGrouping("rellis-vegetation");
+  for (std::uint32_t id : {3u, 4u, 19u}) EXPECT_EQ(r.classOf(id), 0) << id;  // grass, tree, bush
+  for (std::uint32_t id : {1u, 10u, 15u, 33u}) EXPECT_EQ(r.classOf(id), 1) << id;
+  EXPECT_EQ(r.classOf(7), LabelGrouping::kIgnore);  // sky
 }
 
 TEST(Grouping, ClassesAndKnownIds) {

@@ -1,0 +1,55 @@
+// The camera + lidar fusion classifier (vegetation/fusion_classifier.hpp) in the CLI: frames for
+// it from a frame dataset, its model file, and `sylva detect vegetation --method fusion`.
+// `sylva train fusion` is fusion_command.cpp; docs/cli.md describes both.
+//
+// Per-item outputs of detection (docs/formats.md "Fusion outputs"), for item id ID:
+//   ID_mask.png    8-bit, 255 = vegetation, 0 = other or unknown (outside the image of interest)
+//   ID_known.png   8-bit, 255 = inside the image of interest (the mask and score mean something)
+//   ID_score.tiff  float32 SVM decision value (larger = more vegetation), NaN outside the IoI
+//   ID.label       uint32 per scan point in scan order: 0 = vegetation, 1 = other (the class
+//                  indices of the `vegetation` grouping), 65535 = not seen by the camera
+// Ids with '/' (simulator runs "RUN/NNNN", SemanticKITTI "SS/NNNNNN") put the files in subfolders.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "command.hpp"
+#include "output_folder.hpp"
+#include "sylva/core/frame.hpp"
+#include "sylva/io/frame_dataset.hpp"
+#include "sylva/io/split.hpp"
+#include "sylva/vegetation/fusion_classifier.hpp"
+
+namespace sylva::cli {
+
+// The sensors fusion reads: camera, lidar, calibration (and truth when `truth`).
+SensorSet fusionSensors(bool truth);
+
+// Loads one item with its rig attached (calibration::attachRig). Throws sylva::Error naming the
+// item's file at fault (missing camera / scan / calibration, bad calibration).
+Frame loadFusionFrame(const io::FrameDataset& ds, const io::FrameItem& item, bool truth);
+
+// The items of `splitText` (io/split.hpp grammar; whole items only); `spec` receives the parsed
+// split. Throws Error("--split", ...) for a bad or per-point split, Error(dataset, ...) when empty.
+std::vector<io::FrameItem> fusionItems(const io::FrameDataset& ds, const std::string& splitText, io::SplitSpec& spec);
+
+// Reads a fusion model file; another kind of sylva model (or any other JSON) is refused with
+// sylva::Error(path, "is a <format> document, not a fusion model ...").
+vegetation::FusionClassifier readFusionModel(const std::filesystem::path& path);
+
+struct FusionDetectRun {
+  std::string dataset;  // frame dataset spec
+  std::string split = "all";
+  std::string model;
+  std::filesystem::path outDir;
+  RerunOptions rerun;
+};
+
+// Classifies every item of the split and writes its four files (all or nothing per item) and
+// OUT/report.json. A bad item (no point in view, image of the wrong size for its calibration,
+// unreadable file) prints one error line and leaves no file; the batch goes on.
+void runFusionDetection(const FusionDetectRun& run, Context& ctx);
+
+}  // namespace sylva::cli
