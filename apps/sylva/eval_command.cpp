@@ -12,6 +12,7 @@
 #include "sylva/io/atomic_write.hpp"
 #include "sylva/io/dataset.hpp"
 #include "interrupt.hpp"
+#include "fusion_support.hpp"
 #include "output_folder.hpp"
 #include "vegetation_run.hpp"
 
@@ -83,6 +84,10 @@ void runPredEval(const EvalOptions& o, eval::Protocol protocol, Context& ctx) {
     throw Error(o.pred, "--pred takes the folder holding <id>_mask.png (the --out of sylva detect), not a file");
   if (!std::filesystem::is_directory(o.pred))
     throw Error(o.pred, "prediction folder not found (--pred takes the --out folder of sylva detect)");
+  if (isCameraLidarSpec(o.dataset)) {
+    if (protocol != eval::Protocol::Pixel) throw Error("--protocol", "camera + lidar frames are scored per pixel");
+    return evaluateFramePredictions(o.dataset, o.pred, evalReportPath(o, o.pred), ctx);
+  }
   const io::Dataset ds = io::openDataset(o.dataset);
   const std::filesystem::path out = evalReportPath(o, o.pred);
   const EvalOutcome res = evaluatePredictions(ds, o.pred, ctx, protocol, o.superpixels, out.parent_path());
@@ -174,7 +179,8 @@ void registerEvalCommand(CLI::App& app, Context& ctx) {
       "vegetation", "Score vegetation masks against truth (pixel IoU, precision, recall, F1, accuracy, TNR), "
                     "or run several methods side by side and print the Table 6.1 confusion per lighting group");
   auto opts = std::make_shared<EvalOptions>();
-  veg->add_option("--dataset", opts->dataset, "Dataset spec with truth: cwfid:DIR, csv:FILE, synthetic:DIR")
+  veg->add_option("--dataset", opts->dataset, "Dataset spec with truth: cwfid:DIR, csv:FILE, synthetic:DIR; camera + lidar frames sim:DIR, rellis:DIR "
+                  "(masks of detect --method fusion, scored inside <id>_known.png)")
       ->required();
   veg->add_option("-p,--pred", opts->pred, "Folder holding <id>_mask.png for every item (sylva detect's --out)");
   veg->add_option("--methods", opts->methods,

@@ -13,6 +13,7 @@
 #include "sylva/core/error.hpp"
 #include "sylva/io/atomic_write.hpp"
 #include "sylva/io/file_set.hpp"
+#include "sylva/io/label_grouping.hpp"
 #include "sylva/io/point_cloud_io.hpp"
 #include "sylva/io/split.hpp"
 
@@ -43,6 +44,35 @@ std::string calibrationSubject(const io::FrameItem& item, const Error& e) {
 
 }  // namespace
 
+VegetationTruth vegetationTruth(const io::FrameDataset& ds, const Frame& frame) {
+  VegetationTruth out;
+  const CameraImage* cam = frame.camera();
+  if (cam == nullptr || !cam->truth) return out;
+  const PixelTruth& t = *cam->truth;
+  if (!t.vegetation.empty()) {
+    out.vegetation = t.vegetation;
+    out.valid = cv::Mat(t.vegetation.size(), CV_8UC1, cv::Scalar(255));
+    return out;
+  }
+  if (t.classes.empty()) return out;
+  const io::LabelGrouping g = io::builtinGrouping(ds.kind + "-vegetation");
+  cv::Mat ids;
+  t.classes.convertTo(ids, CV_32S);
+  out.vegetation = cv::Mat(ids.size(), CV_8UC1, cv::Scalar(0));
+  out.valid = cv::Mat(ids.size(), CV_8UC1, cv::Scalar(0));
+  for (int y = 0; y < ids.rows; ++y) {
+    const int* id = ids.ptr<int>(y);
+    std::uint8_t *v = out.vegetation.ptr<std::uint8_t>(y), *ok = out.valid.ptr<std::uint8_t>(y);
+    for (int x = 0; x < ids.cols; ++x) {
+      const int c = g.classOf(static_cast<std::uint32_t>(id[x]));
+      if (c < 0) continue;  // ignored or unmapped ids do not count
+      ok[x] = 255;
+      v[x] = c == 0 ? 255 : 0;
+    }
+  }
+  return out;
+}
+
 Frame loadFusionFrame(const io::FrameDataset& ds, const io::FrameItem& item, bool truth) {
   Frame f = io::loadFrame(ds, item, fusionSensors(truth));
   if (f.camera() == nullptr) throw Error(item.id, "item has no camera image (fusion needs camera + lidar)");
@@ -55,6 +85,11 @@ Frame loadFusionFrame(const io::FrameDataset& ds, const io::FrameItem& item, boo
     const std::string file = calibrationSubject(item, e);
     if (file.empty()) throw;
     throw Error(file, e.what());
+  }
+  // Training needs the vegetation plane; datasets with class images get it from their grouping.
+  if (truth && f.camera()->truth && f.camera()->truth->vegetation.empty()) {
+    const VegetationTruth vt = vegetationTruth(ds, f);
+    if (!vt.vegetation.empty()) f.cameras.front().truth->vegetation = vt.vegetation;
   }
   return f;
 }

@@ -35,6 +35,14 @@ Frame loadFusionFrame(const io::FrameDataset& ds, const io::FrameItem& item, boo
 // split. Throws Error("--split", ...) for a bad or per-point split, Error(dataset, ...) when empty.
 std::vector<io::FrameItem> fusionItems(const io::FrameDataset& ds, const std::string& splitText, io::SplitSpec& spec);
 
+// The camera's per-pixel vegetation truth (255 = vegetation) and where it counts (255): the
+// frame's vegetation plane, else its class image through the dataset kind's `vegetation` grouping
+// (RELLIS: grass, tree, bush; ignored ids do not count). Empty when the frame has neither.
+struct VegetationTruth {
+  cv::Mat vegetation, valid;
+};
+VegetationTruth vegetationTruth(const io::FrameDataset& ds, const Frame& frame);
+
 // Reads a fusion model file; another kind of sylva model (or any other JSON) is refused with
 // sylva::Error(path, "is a <format> document, not a fusion model ...").
 vegetation::FusionClassifier readFusionModel(const std::filesystem::path& path);
@@ -51,5 +59,15 @@ struct FusionDetectRun {
 // OUT/report.json. A bad item (no point in view, image of the wrong size for its calibration,
 // unreadable file) prints one error line and leaves no file; the batch goes on.
 void runFusionDetection(const FusionDetectRun& run, Context& ctx);
+
+// `sylva eval vegetation --dataset FRAMES --pred OUT` on frame datasets (sim:, rellis:, ...):
+// OUT/<id>_mask.png against the camera truth, counted only where OUT/<id>_known.png is 255 (when
+// it exists) and the truth counts; eval.json as for image datasets plus "balanced_accuracy"
+// (pooled and per item) and "known_fraction" per item. Written to `evalPath`.
+void evaluateFramePredictions(const std::string& datasetSpec, const std::filesystem::path& predDir,
+                              const std::filesystem::path& evalPath, Context& ctx);
+
+// True for the frame dataset kinds evaluateFramePredictions handles (sim, rellis, semantickitti, kitti).
+bool isCameraLidarSpec(const std::string& spec);
 
 }  // namespace sylva::cli

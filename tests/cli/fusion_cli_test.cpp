@@ -1,4 +1,5 @@
-// `sylva train fusion` and `sylva detect vegetation --method fusion` run as a user would, on
+// `sylva train fusion`, `sylva detect vegetation --method fusion` and `sylva eval vegetation` of
+// its masks run as a user would, on
 // simulator runs: a model file that another kind of model cannot pass for, the four per-item files
 // (mask / known / score in the camera image, .label per scan point) with "unknown" outside the
 // image of interest, a quality floor on a seed the model never saw, and bad calibrations, an image
@@ -98,6 +99,14 @@ TEST_F(FusionCli, TrainDetectAndTheFourFilesOfEachItem) {
   // of the library (tests/vegetation) measures the full protocol.
   const double balanced = 0.5 * (tp / (tp + fn) + tn / (tn + fp));
   EXPECT_GE(balanced, 0.75);
+  // eval vegetation scores the same pixels: inside <id>_known.png only, with balanced_accuracy.
+  r = run({"eval", "vegetation", "--dataset", "sim:" + test.string(), "--pred", out, "-q"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json ev = readJson(fs::path(out) / "eval.json");
+  EXPECT_NEAR(ev["balanced_accuracy"].get<double>(), balanced, 1e-9);
+  EXPECT_NEAR(ev["metrics"]["pooled"]["balanced_accuracy"].get<double>(), balanced, 1e-9);
+  EXPECT_EQ(ev["metrics"]["pooled"]["tp"].get<double>(), tp);
+  EXPECT_EQ(ev["metrics"]["pooled"]["tn"].get<double>(), tn);
   const nlohmann::json rep = readJson(fs::path(out) / "report.json");
   EXPECT_EQ(rep["summary"]["written"], 2);
   EXPECT_EQ(rep["point_classes"], nlohmann::json({"vegetation", "other"}));
