@@ -63,5 +63,6 @@ void registerDepthCommand(CLI::App& app, Context& ctx);      // `sylva depth cor
 void registerEvalDepthCommand(CLI::App& app, Context& ctx);  // after registerEvalCommand
 void registerBenchDepthCommand(CLI::App& app, Context& ctx);
 void registerTrainFusionCommand(CLI::App& app, Context& ctx);  // `sylva train fusion` (issue 14)
+void registerBenchFusionCommand(CLI::App& app, Context& ctx);  // `sylva bench fusion`
 
 }  // namespace sylva::cli

@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
   sylva::cli::registerEvalDepthCommand(app, ctx);
   sylva::cli::registerBenchDepthCommand(app, ctx);
   sylva::cli::registerTrainFusionCommand(app, ctx);
+  sylva::cli::registerBenchFusionCommand(app, ctx);
   app.require_subcommand(1);
   // Set after registration: subcommands copy their parent's footer when they are created.
   app.footer(

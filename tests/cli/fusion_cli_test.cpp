@@ -109,6 +109,16 @@ TEST_F(FusionCli, TrainDetectAndTheFourFilesOfEachItem) {
   EXPECT_EQ(ev["metrics"]["pooled"]["tn"].get<double>(), tn);
   const nlohmann::json rep = readJson(fs::path(out) / "report.json");
   EXPECT_EQ(rep["summary"]["written"], 2);
+
+  // bench fusion: one JSON object with the per-stage medians and the same-run reference.
+  r = run({"bench", "fusion", "--dataset", "sim:" + test.string(), "--model", model, "--repeat", "1", "--json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const nlohmann::json bench = nlohmann::json::parse(r.out);
+  EXPECT_EQ(bench["width"], 320);
+  EXPECT_GT(bench["median_ms"].get<double>(), 0.0);
+  for (const char* stage : {"projection", "segmentation", "colour", "structure", "classify"})
+    EXPECT_TRUE(bench["stages"].contains(stage)) << stage;
+  EXPECT_GT(bench["reference"]["median_ms"].get<double>(), 0.0);
   EXPECT_EQ(rep["point_classes"], nlohmann::json({"vegetation", "other"}));
 }
 

@@ -67,7 +67,7 @@ TEST_F(HelpExamples, EveryHelpExampleRunsAsWritten) {
       "", "synth", "synth scene", "train fusion", "dataset info", "relight", "index", "detect", "detect vegetation", "eval vegetation", "segment", "features",
       "features color", "features texture", "train spreading", "train structure", "train", "classify cloud",
       "classify", "eval cloud", "eval", "bench", "bench segment", "bench texture", "bench features",
-      "bench spreading", "bench structure", "project", "depth", "depth correct", "eval depth", "bench depth"};
+      "bench spreading", "bench structure", "project", "depth", "depth correct", "eval depth", "bench depth", "bench fusion"};
   std::set<std::string> done;
   std::size_t ran = 0;
   for (const std::string& command : commands) {
