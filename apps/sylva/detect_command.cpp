@@ -224,7 +224,7 @@ void registerDetectCommand(CLI::App& app, Context& ctx) {
       "seed, seed@TAU/ETA, spreading, spreading@KEY=VALUE[/KEY=VALUE...] (docs/cli.md).\n"
       "--method fusion --model MODEL --dataset sim:DIR|rellis:DIR|semantickitti:DIR (camera + lidar, ch. 4) writes\n"
       "<id>_mask.png, <id>_known.png (255 = inside the image of interest; outside it the mask is 0 and the\n"
-      "score NaN: unknown, not other), <id>_score.tiff (SVM decision value) and <id>.label (per scan point:\n"
+      "score NaN: unknown, not other), <id>_score.tiff (SVM decision value), <id>_overlay.png and <id>.label (per point:\n"
       "0 vegetation, 1 other, 65535 not in the camera; the classes of the vegetation grouping).\n"
       "A bad item prints one 'sylva: error: <file>: <problem>' line and is skipped; the exit code is\n"
       "then 2 (1 when every item failed). OUT must be new or empty: --overwrite replaces an earlier run's\n"

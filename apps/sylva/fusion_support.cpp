@@ -8,6 +8,7 @@
 #include "cli_util.hpp"
 #include "interrupt.hpp"
 #include "product_writer.hpp"
+#include "render.hpp"
 #include "run_report.hpp"
 #include "sylva/calibration/rig.hpp"
 #include "sylva/core/error.hpp"
@@ -122,6 +123,16 @@ std::vector<std::uint32_t> pointLabelWords(const std::vector<std::uint8_t>& labe
   return out;
 }
 
+// The camera image with vegetation tinted green and the part outside the image of interest
+// (unknown) darkened to a third.
+cv::Mat fusionOverlay(const MultispectralImage& image, const vegetation::FusionResult& r) {
+  cv::Mat out = vegetationOverlay(image, r.mask);
+  cv::Mat dark;
+  out.convertTo(dark, -1, 1.0 / 3.0);
+  dark.copyTo(out, r.known == 0);
+  return out;
+}
+
 }  // namespace
 
 void runFusionDetection(const FusionDetectRun& run, Context& ctx) {
@@ -157,8 +168,10 @@ void runFusionDetection(const FusionDetectRun& run, Context& ctx) {
       const fs::path base = run.outDir / item.id;
       const fs::path mask = base.string() + "_mask.png", known = base.string() + "_known.png",
                      score = base.string() + "_score.tiff", label = base.string() + ".label";
+      const fs::path overlay = base.string() + "_overlay.png";
       const std::vector<std::uint32_t> words = pointLabelWords(r.pointLabels);
       writeAllOrNothing({imageProduct(mask, r.mask), imageProduct(known, r.known), imageProduct(score, r.score),
+                         imageProduct(overlay, fusionOverlay(frame.camera()->image, r)),
                          Product{label, [words](const fs::path& p) { io::writeLabelFile(p, words); }}});
       const double writeMs = millisecondsSince(t1);
       std::size_t vegPoints = 0, seenPoints = 0;
@@ -176,7 +189,7 @@ void runFusionDetection(const FusionDetectRun& run, Context& ctx) {
                        static_cast<double>(cv::countNonZero(r.mask)) / static_cast<double>(seen)},
                       {"points_in_view", seenPoints},
                       {"vegetation_points", vegPoints}},
-                     {{"mask", mask}, {"known", known}, {"score", score}, {"label", label}});
+                     {{"mask", mask}, {"known", known}, {"score", score}, {"label", label}, {"overlay", overlay}});
     } catch (const std::exception& e) {
       report.addFailedItem(item.id, reportItemError(ctx, files, e));
     }

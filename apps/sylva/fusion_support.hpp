@@ -6,6 +6,7 @@
 //   ID_mask.png    8-bit, 255 = vegetation, 0 = other or unknown (outside the image of interest)
 //   ID_known.png   8-bit, 255 = inside the image of interest (the mask and score mean something)
 //   ID_score.tiff  float32 SVM decision value (larger = more vegetation), NaN outside the IoI
+//   ID_overlay.png the camera image, vegetation tinted green, outside the IoI darkened
 //   ID.label       uint32 per scan point in scan order: 0 = vegetation, 1 = other (the class
 //                  indices of the `vegetation` grouping), 65535 = not seen by the camera
 // Ids with '/' (simulator runs "RUN/NNNN", SemanticKITTI "SS/NNNNNN") put the files in subfolders.
@@ -55,7 +56,7 @@ struct FusionDetectRun {
   RerunOptions rerun;
 };
 
-// Classifies every item of the split and writes its four files (all or nothing per item) and
+// Classifies every item of the split and writes its five files (all or nothing per item) and
 // OUT/report.json. A bad item (no point in view, image of the wrong size for its calibration,
 // unreadable file) prints one error line and leaves no file; the batch goes on.
 void runFusionDetection(const FusionDetectRun& run, Context& ctx);

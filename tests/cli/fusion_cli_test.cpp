@@ -70,6 +70,7 @@ TEST_F(FusionCli, TrainDetectAndTheFourFilesOfEachItem) {
     ASSERT_EQ(mask.type(), CV_8UC1);
     ASSERT_EQ(score.type(), CV_32FC1);
     ASSERT_EQ(known.size(), cv::Size(320, 240));
+    EXPECT_EQ(cv::imread(base.string() + "_overlay.png").size(), cv::Size(320, 240));
     const int inside = cv::countNonZero(known);
     EXPECT_GT(inside, 0.1 * 320 * 240);
     EXPECT_LT(inside, 0.9 * 320 * 240);  // the sky and the near field are outside the lidar's view
