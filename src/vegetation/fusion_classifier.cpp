@@ -14,6 +14,7 @@
 #include "sylva/features/geometry.hpp"
 #include "sylva/features/geometry_region.hpp"
 #include "sylva/ml/svm.hpp"
+#include "sylva/vegetation/detail/grid_searched_svm.hpp"
 #include "sylva/segmentation/graph_segmentation.hpp"
 
 namespace sylva::vegetation {
@@ -285,12 +286,7 @@ FusionClassifier FusionClassifier::train(const std::vector<Frame>& frames,
   }
   cv::vconcat(rows, data.features);
   model->regions = data.size();
-  ml::SvmParams base;
-  model->grid = ml::gridSearchSvm(data, base, params.grid);
-  base.C = model->grid.bestC;
-  base.gamma = model->grid.bestGamma;
-  model->svm = std::make_unique<ml::SvmClassifier>(base);
-  model->svm->train(data);
+  model->svm = detail::trainGridSearchedSvm(data, params.grid, model->grid);
   return FusionClassifier(std::move(model));
 }
 

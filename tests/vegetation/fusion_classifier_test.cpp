@@ -19,6 +19,7 @@
 #include "sylva/core/error.hpp"
 #include "sylva/io/frame_dataset.hpp"
 #include "sylva/vegetation/fusion_classifier.hpp"
+#include "sylva/vegetation/remission_classifier.hpp"
 #include "test_data.hpp"
 
 namespace sylva::vegetation {
@@ -78,17 +79,27 @@ void scoreOracle(const FusionResult& r, const cv::Mat& truth, Confusion& c) {
 }
 
 struct RunScore {
-  double balanced = 0, ceiling = 0;
+  double balanced = 0, ceiling = 0, pointBalanced = 0;
 };
+
+// Per visible point (2 vegetation / 1 other / 0 unknown on both sides): points both label.
+void scorePoints(const std::vector<std::uint8_t>& predicted, const std::vector<std::uint8_t>& truth, Confusion& c) {
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    if (truth[i] == 0 || predicted[i] == 0) continue;
+    const bool p = predicted[i] == 2, t = truth[i] == 2;
+    (p ? (t ? c.tp : c.fp) : (t ? c.fn : c.tn)) += 1;
+  }
+}
 
 RunScore trainAndTest(const std::vector<Frame>& train, const std::vector<Frame>& test, const FusionParams& p,
                       const char* name) {
   const FusionClassifier c = FusionClassifier::train(train, p);
-  Confusion conf, oracle;
+  Confusion conf, oracle, points;
   double known = 0, pixels = 0;
   int regions = 0;
   for (const Frame& f : test) {
     const FusionResult r = c.classify(f);
+    scorePoints(r.pointLabels, visiblePointTruth(f), points);
     score(r, f.camera()->truth->vegetation, conf);
     scoreOracle(r, f.camera()->truth->vegetation, oracle);
     known += cv::countNonZero(r.known);
@@ -98,10 +109,10 @@ RunScore trainAndTest(const std::vector<Frame>& train, const std::vector<Frame>&
   }
   std::printf(
       "[ fusion   ] %-34s %4zu training regions, C %g gamma %g (CV %.3f); test: %4d regions, balanced "
-      "accuracy %.4f in the IoI (%.1f %% of the pixels); region-majority ceiling %.4f\n",
+      "accuracy %.4f in the IoI (%.1f %% of the pixels); region-majority ceiling %.4f; per visible point %.4f\n",
       name, c.trainingRegions(), c.gridSearch().bestC, c.gridSearch().bestGamma, c.gridSearch().bestScore, regions,
-      conf.balanced(), 100 * known / pixels, oracle.balanced());
-  return {conf.balanced(), oracle.balanced()};
+      conf.balanced(), 100 * known / pixels, oracle.balanced(), points.balanced());
+  return {conf.balanced(), oracle.balanced(), points.balanced()};
 }
 
 TEST(FusionClassifier, SimulatorFusionAgainstItsAblations) {
@@ -125,6 +136,14 @@ TEST(FusionClassifier, SimulatorFusionAgainstItsAblations) {
     p.features = sets[s];
     after[s] = trainAndTest(train, test, p, names[s]);
   }
+  // The laser-remission baseline (Wurm et al. 2009) on the same visible points.
+  const RemissionClassifier remission = RemissionClassifier::train(train);
+  Confusion remissionPoints;
+  for (const Frame& f : test) scorePoints(remission.classify(f), visiblePointTruth(f), remissionPoints);
+  std::printf("[ fusion   ] %-34s %4zu training points, C %g gamma %g (CV %.3f); test: per visible point %.4f\n",
+              "remission + range (Wurm 2009)", remission.trainingPoints(), remission.gridSearch().bestC,
+              remission.gridSearch().bestGamma, remission.gridSearch().bestScore, remissionPoints.balanced());
+  EXPECT_GT(remissionPoints.balanced(), 0.5);  // the baseline learns something from remission
   // The joint depth + colour graph lifts the ceiling of the regions well above depth alone.
   EXPECT_GE(after[0].ceiling, before.ceiling + 0.1);
   EXPECT_GE(after[0].balanced, before.balanced + 0.05);
@@ -147,7 +166,7 @@ TEST(FusionClassifier, ParametersAreDocumentedAndValidated) {
   } catch (const Error& e) {
     EXPECT_EQ(e.subject(), "fusion.minSizeFraction");
   }
-  // A frame without a rig names the frame.
+  // A frame without a rig names the frame, for fusion and for the remission baseline.
   Frame f;
   f.id = "scene/7";
   try {
@@ -155,6 +174,20 @@ TEST(FusionClassifier, ParametersAreDocumentedAndValidated) {
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_EQ(e.subject(), "scene/7");
+  }
+  try {
+    RemissionClassifier::train({f});
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.subject(), "scene/7");
+  }
+  RemissionParams rp;
+  rp.maxSamplesPerClass = 1;
+  try {
+    rp.validate();
+    FAIL() << "maxSamplesPerClass 1 accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.subject(), "remission.maxSamplesPerClass");
   }
 }
 
