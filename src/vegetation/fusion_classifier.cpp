@@ -226,42 +226,55 @@ struct FusionModel {
 
 namespace {
 
-// Region labels from the vegetation truth: 1 when more than half of its pixels are vegetation.
-std::vector<int> regionLabels(const FrameRegions& r, const cv::Mat& truth) {
-  std::vector<int> veg(static_cast<std::size_t>(r.seg.count), 0), all(veg);
+// Region labels from the vegetation truth: 1 when more than half of its pixels are vegetation;
+// -1 (not trained on) when at most half of its pixels are in `usable` (empty = all usable).
+std::vector<int> regionLabels(const FrameRegions& r, const cv::Mat& truth, const cv::Mat& usable) {
+  const auto n = static_cast<std::size_t>(r.seg.count);
+  std::vector<int> veg(n, 0), used(n, 0), all(n, 0);
   for (int y = 0; y < truth.rows; ++y) {
     const int* l = r.seg.labels.ptr<int>(y);
     const std::uint8_t* t = truth.ptr<std::uint8_t>(y);
+    const std::uint8_t* u = usable.empty() ? nullptr : usable.ptr<std::uint8_t>(y);
     for (int x = 0; x < truth.cols; ++x) {
       if (l[x] < 0) continue;
-      ++all[static_cast<std::size_t>(l[x])];
-      veg[static_cast<std::size_t>(l[x])] += t[x] != 0 ? 1 : 0;
+      const auto k = static_cast<std::size_t>(l[x]);
+      ++all[k];
+      if (u != nullptr && u[x] == 0) continue;
+      ++used[k];
+      veg[k] += t[x] != 0 ? 1 : 0;
     }
   }
-  std::vector<int> out(veg.size());
-  for (std::size_t k = 0; k < veg.size(); ++k) out[k] = 2 * veg[k] > all[k] ? 1 : 0;
+  std::vector<int> out(n);
+  for (std::size_t k = 0; k < n; ++k) out[k] = 2 * used[k] <= all[k] ? -1 : (2 * veg[k] > used[k] ? 1 : 0);
   return out;
 }
 
 }  // namespace
 
-FusionClassifier FusionClassifier::train(const std::vector<Frame>& frames,
-                                         const FusionParams& params) {
+FusionClassifier FusionClassifier::train(const std::vector<Frame>& frames, const FusionParams& params,
+                                         const std::vector<cv::Mat>& truthMasks) {
   params.validate();
   if (frames.empty()) throw Error("fusion", "no training frames");
+  if (!truthMasks.empty() && truthMasks.size() != frames.size())
+    throw Error("fusion", "truthMasks: " + std::to_string(truthMasks.size()) + " masks for " +
+                              std::to_string(frames.size()) + " frames");
   auto model = std::make_unique<detail::FusionModel>();
   model->params = params;
   std::vector<FrameRegions> regions;
   std::vector<std::vector<int>> labels;
   std::vector<std::vector<float>> vegHsv;
   std::vector<features::DistanceHistogram> vegRanges;
-  for (const Frame& f : frames) {
+  for (std::size_t fi = 0; fi < frames.size(); ++fi) {
+    const Frame& f = frames[fi];
     StageTimings ignored;
     regions.push_back(regionsOf(f, params, ignored));
     const CameraImage* cam = f.camera();
     if (!cam->truth || cam->truth->vegetation.empty())
       throw Error(f.id, "training frame has no vegetation truth");
-    labels.push_back(regionLabels(regions.back(), cam->truth->vegetation));
+    const cv::Mat usable = truthMasks.empty() ? cv::Mat() : truthMasks[fi];
+    if (!usable.empty() && (usable.type() != CV_8UC1 || usable.size() != cam->truth->vegetation.size()))
+      throw Error(f.id, "truth mask must be CV_8UC1 of the camera's size");
+    labels.push_back(regionLabels(regions.back(), cam->truth->vegetation, usable));
     for (int k = 0; k < regions.back().seg.count; ++k) {
       if (labels.back()[static_cast<std::size_t>(k)] != 1) continue;
       vegHsv.push_back(regions.back().hsv.histogram(k));
@@ -281,8 +294,12 @@ FusionClassifier FusionClassifier::train(const std::vector<Frame>& frames,
   data.featureNames = fusionFeatureNames(params.features);
   std::vector<cv::Mat> rows;
   for (std::size_t i = 0; i < regions.size(); ++i) {
-    rows.push_back(model->featureRows(regions[i]));
-    data.labels.insert(data.labels.end(), labels[i].begin(), labels[i].end());
+    const cv::Mat f = model->featureRows(regions[i]);
+    for (int k = 0; k < f.rows; ++k) {
+      if (labels[i][static_cast<std::size_t>(k)] < 0) continue;  // outside the usable truth
+      rows.push_back(f.row(k));
+      data.labels.push_back(labels[i][static_cast<std::size_t>(k)]);
+    }
   }
   cv::vconcat(rows, data.features);
   model->regions = data.size();

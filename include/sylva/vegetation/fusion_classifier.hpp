@@ -25,7 +25,8 @@
 //   4.1-4.3, the region's range histogram against the scatter model H_s of the vegetation
 //   regions). A region with fewer than 3 points has NaN 3D features (the SVM imputes the training
 //   mean). FusionFeatureSet picks all six, the 2D three (ablation) or the 3D three (ablation).
-// - Region label for training: vegetation when more than half of its IoI pixels are vegetation.
+// - Region label for training: vegetation when more than half of its IoI pixels are vegetation
+//   (of its usable pixels with truthMasks).
 // - Output: per pixel inside the IoI the region's class (mask 255 / 0) and its SVM decision value
 //   (score, larger = more vegetation); outside the IoI `known` is 0 and the score NaN ("unknown",
 //   not "other"). Per point: 2 = vegetation, 1 = other, 0 = unknown (not visible in the camera).
@@ -95,7 +96,11 @@ struct FusionModel;
 class FusionClassifier {
  public:
   // Learns H_v, H_s and the SVM (grid search, then training on every region) from the frames.
-  static FusionClassifier train(const std::vector<Frame>& frames, const FusionParams& params = {});
+  // truthMasks (optional, one CV_8UC1 per frame, camera size): only pixels where it is non-zero
+  // give truth, and a region with at most half of its pixels there is not trained on (a spatial
+  // split inside one frame: train on one part of the image, score the rest).
+  static FusionClassifier train(const std::vector<Frame>& frames, const FusionParams& params = {},
+                                const std::vector<cv::Mat>& truthMasks = {});
   FusionResult classify(const Frame& frame) const;
 
   nlohmann::json toDocument() const;
