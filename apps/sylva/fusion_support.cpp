@@ -56,21 +56,9 @@ VegetationTruth vegetationTruth(const io::FrameDataset& ds, const Frame& frame) 
     return out;
   }
   if (t.classes.empty()) return out;
-  const io::LabelGrouping g = io::builtinGrouping(ds.kind + "-vegetation");
-  cv::Mat ids;
-  t.classes.convertTo(ids, CV_32S);
-  out.vegetation = cv::Mat(ids.size(), CV_8UC1, cv::Scalar(0));
-  out.valid = cv::Mat(ids.size(), CV_8UC1, cv::Scalar(0));
-  for (int y = 0; y < ids.rows; ++y) {
-    const int* id = ids.ptr<int>(y);
-    std::uint8_t *v = out.vegetation.ptr<std::uint8_t>(y), *ok = out.valid.ptr<std::uint8_t>(y);
-    for (int x = 0; x < ids.cols; ++x) {
-      const int c = g.classOf(static_cast<std::uint32_t>(id[x]));
-      if (c < 0) continue;  // ignored or unmapped ids do not count
-      ok[x] = 255;
-      v[x] = c == 0 ? 255 : 0;
-    }
-  }
+  const io::GroupedPixels grouped = io::groupPixels(t.classes, io::builtinGrouping(ds.kind + "-vegetation"), 0);
+  out.vegetation = grouped.mask;
+  out.valid = grouped.counted;
   return out;
 }
 

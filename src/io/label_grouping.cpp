@@ -86,4 +86,21 @@ LabelGrouping resolveGrouping(const std::string& nameOrPath) {
   return loadGrouping(nameOrPath);
 }
 
+GroupedPixels groupPixels(const cv::Mat& ids, const LabelGrouping& grouping, int cls) {
+  cv::Mat id32;
+  ids.convertTo(id32, CV_32S);
+  GroupedPixels out{cv::Mat(ids.size(), CV_8UC1, cv::Scalar(0)), cv::Mat(ids.size(), CV_8UC1, cv::Scalar(0))};
+  for (int y = 0; y < id32.rows; ++y) {
+    const int* id = id32.ptr<int>(y);
+    std::uint8_t *m = out.mask.ptr<std::uint8_t>(y), *c = out.counted.ptr<std::uint8_t>(y);
+    for (int x = 0; x < id32.cols; ++x) {
+      const int k = grouping.classOf(static_cast<std::uint32_t>(id[x]));
+      if (k < 0) continue;
+      c[x] = 255;
+      m[x] = k == cls ? 255 : 0;
+    }
+  }
+  return out;
+}
+
 }  // namespace sylva::io

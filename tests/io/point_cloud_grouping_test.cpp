@@ -47,6 +47,16 @@ TEST(Grouping, VegetationGroupingsOfTheCameraLidarDatasets) {
   for (std::uint32_t id : {3u, 4u, 19u}) EXPECT_EQ(r.classOf(id), 0) << id;  // grass, tree, bush
   for (std::uint32_t id : {1u, 10u, 15u, 33u}) EXPECT_EQ(r.classOf(id), 1) << id;
   EXPECT_EQ(r.classOf(7), LabelGrouping::kIgnore);  // sky
+  // A label image through the grouping: grass, dirt, sky (ignored), 99 (unmapped).
+  const cv::Mat ids = (cv::Mat_<std::uint16_t>(1, 4) << 3, 1, 7, 99);
+  const GroupedPixels p = groupPixels(ids, r, 0);
+  EXPECT_EQ(p.mask.at<std::uint8_t>(0, 0), 255);
+  EXPECT_EQ(p.mask.at<std::uint8_t>(0, 1), 0);
+  EXPECT_EQ(cv::countNonZero(p.mask), 1);
+  EXPECT_EQ(p.counted.at<std::uint8_t>(0, 0), 255);
+  EXPECT_EQ(p.counted.at<std::uint8_t>(0, 1), 255);
+  EXPECT_EQ(p.counted.at<std::uint8_t>(0, 2), 0);
+  EXPECT_EQ(p.counted.at<std::uint8_t>(0, 3), 0);
 }
 
 TEST(Grouping, ClassesAndKnownIds) {

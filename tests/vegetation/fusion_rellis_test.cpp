@@ -47,20 +47,12 @@ TEST(FusionRellis, RightHalfVegetationIouAgainstExgOtsu) {
   calibration::attachRig(f);
   // Truth: grass / tree / bush = vegetation; ignored ids (void, sky) are not counted.
   const io::LabelGrouping g = io::builtinGrouping("rellis-vegetation");
-  cv::Mat ids;
-  f.camera()->truth->classes.convertTo(ids, CV_32S);
-  cv::Mat veg(ids.size(), CV_8UC1, cv::Scalar(0)), valid(ids.size(), CV_8UC1, cv::Scalar(0));
-  for (int y = 0; y < ids.rows; ++y)
-    for (int x = 0; x < ids.cols; ++x) {
-      const int c = g.classOf(static_cast<std::uint32_t>(ids.at<int>(y, x)));
-      if (c < 0) continue;
-      valid.at<std::uint8_t>(y, x) = 255;
-      veg.at<std::uint8_t>(y, x) = c == 0 ? 255 : 0;
-    }
+  const io::GroupedPixels grouped = io::groupPixels(f.camera()->truth->classes, g, 0);
+  const cv::Mat veg = grouped.mask, valid = grouped.counted;
   f.cameras.front().truth->vegetation = veg;
-  const int half = ids.cols / 2;
+  const int half = veg.cols / 2;
   cv::Mat left = valid.clone(), right = valid.clone();
-  left.colRange(half, ids.cols).setTo(0);
+  left.colRange(half, veg.cols).setTo(0);
   right.colRange(0, half).setTo(0);
 
   const FusionClassifier c = FusionClassifier::train({f}, FusionParams{}, {left});

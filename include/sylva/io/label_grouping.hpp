@@ -52,4 +52,12 @@ std::string builtinGroupingFile(std::string_view name);
 // A built-in name, or else a path to a YAML file.
 LabelGrouping resolveGrouping(const std::string& nameOrPath);
 
+// A class image (CV_8UC1 / CV_16UC1 / CV_32SC1 dataset ids) through a grouping: `mask` CV_8UC1
+// 255 where the id maps to class index `cls`, `counted` CV_8UC1 255 where the id maps to any
+// class (ignored and unmapped ids: 0 in both). E.g. the vegetation truth of a RELLIS label image.
+struct GroupedPixels {
+  cv::Mat mask, counted;
+};
+GroupedPixels groupPixels(const cv::Mat& ids, const LabelGrouping& grouping, int cls);
+
 }  // namespace sylva::io
