@@ -77,6 +77,7 @@ void runBenchFusion(const BenchFusionOptions& o) {
   sp.sigma = p.segmentationSigma;
   sp.k = p.segmentationK;
   sp.minSize = std::max(1, static_cast<int>(p.minSizeFraction * cv::countNonZero(ioi)));
+  sp.pyramidLevels = p.segmentationPyramid;
   const Timing reference = medianTiming(o.repeat, [&] { (void)segmentation::segmentDepth(dense, ioi, sp); });
 
   nlohmann::json stages = nlohmann::json::object();

@@ -34,6 +34,8 @@ const ParamTable<FusionParams>& FusionParams::table() {
                 "FH merge constant k (m x pixels)")
           .real("minSizeFraction", &P::minSizeFraction, Bounds{0, 1, false, false},
                 "smallest region as a fraction of the IoI pixels")
+          .integer("segmentationPyramid", &P::segmentationPyramid, Bounds::between(0, 3),
+                   "segment on a Gaussian-pyramid level (0 = full size; 1 = half: about 4x faster)")
           .real("colourWeight", &P::colourWeight, Bounds::atLeast(0),
                 "colour in the region graph: m of depth step per unit RGB contrast (0 = depth only)")
           .real("kappa", &P::kappa, Bounds{0, 1, false, false},
@@ -113,6 +115,7 @@ FrameRegions regionsOf(const Frame& frame, const FusionParams& p, StageTimings& 
   sp.sigma = p.segmentationSigma;
   sp.k = p.segmentationK;
   sp.minSize = std::max(1, static_cast<int>(p.minSizeFraction * cv::countNonZero(r.ioi)));
+  sp.pyramidLevels = p.segmentationPyramid;
   r.seg = p.colourWeight > 0 ? segmentation::segmentImage(depthColourImage(dense, image, p.colourWeight),
                                                           sp, r.ioi)
                              : segmentation::segmentDepth(dense, r.ioi, sp);

@@ -63,6 +63,7 @@ struct FusionParams {
   double segmentationSigma = 0.8;           // §9.4.1
   double segmentationK = 2.5;               // m x pixels (the text's 250 cm)
   double minSizeFraction = 0.002;           // S_min / IoI pixels (§9.4.1's 750 / 6437 with depth only)
+  int segmentationPyramid = 0;              // FH on a pyramid level (segmentation::ImageParams)
   double colourWeight = 32.0;               // m per unit colour contrast in the FH graph (0 = depth only)
   double kappa = 0.15;                      // HSV Value threshold, §4.4
   double neighbourRadiusM = 0.5;            // conditional local statistics support
