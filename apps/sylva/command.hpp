@@ -66,5 +66,7 @@ void registerEvalDepthCommand(CLI::App& app, Context& ctx);  // after registerEv
 void registerBenchDepthCommand(CLI::App& app, Context& ctx);
 void registerPassableCommand(CLI::App& app, Context& ctx);  // `sylva passable` (issue 17)
 void registerBenchPassableCommand(CLI::App& app, Context& ctx);
+void registerTrainFusionCommand(CLI::App& app, Context& ctx);  // `sylva train fusion` (issue 14)
+void registerBenchFusionCommand(CLI::App& app, Context& ctx);  // `sylva bench fusion`
 
 }  // namespace sylva::cli

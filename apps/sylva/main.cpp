@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
   sylva::cli::registerBenchDepthCommand(app, ctx);
   sylva::cli::registerPassableCommand(app, ctx);
   sylva::cli::registerBenchPassableCommand(app, ctx);
+  sylva::cli::registerTrainFusionCommand(app, ctx);
+  sylva::cli::registerBenchFusionCommand(app, ctx);
   app.require_subcommand(1);
   // Set after registration: subcommands copy their parent's footer when they are created.
   app.footer(

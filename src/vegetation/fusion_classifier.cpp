@@ -6,12 +6,15 @@
 #include <cmath>
 #include <limits>
 
+#include <nlohmann/json.hpp>
+
 #include "sylva/calibration/projection.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/features/color.hpp"
 #include "sylva/features/geometry.hpp"
 #include "sylva/features/geometry_region.hpp"
 #include "sylva/ml/svm.hpp"
+#include "sylva/vegetation/detail/grid_searched_svm.hpp"
 #include "sylva/segmentation/graph_segmentation.hpp"
 
 namespace sylva::vegetation {
@@ -31,6 +34,10 @@ const ParamTable<FusionParams>& FusionParams::table() {
                 "FH merge constant k (m x pixels)")
           .real("minSizeFraction", &P::minSizeFraction, Bounds{0, 1, false, false},
                 "smallest region as a fraction of the IoI pixels")
+          .integer("segmentationPyramid", &P::segmentationPyramid, Bounds::between(0, 3),
+                   "segment on a Gaussian-pyramid level (0 = full size; 1 = half: about 4x faster)")
+          .real("colourWeight", &P::colourWeight, Bounds::atLeast(0),
+                "colour in the region graph: m of depth step per unit RGB contrast (0 = depth only)")
           .real("kappa", &P::kappa, Bounds{0, 1, false, false},
                 "HSV Value threshold (values / sourceMax)")
           .real("neighbourRadiusM", &P::neighbourRadiusM, Bounds::above(0),
@@ -71,6 +78,24 @@ void requireParts(const Frame& f) {
     throw Error(f.id, "fusion needs a camera, a scan and a rig (calibration::attachRig)");
 }
 
+// The joint region graph's vertices: (depth m, w R, w G, w B) with colour in values / sourceMax,
+// 0 where the depth is undefined (those pixels are outside the IoI mask and never get an edge).
+cv::Mat depthColourImage(const cv::Mat& dense, const MultispectralImage& image, double weight) {
+  const double s = weight / image.sourceMax();
+  cv::Mat depth = dense.clone();
+  depth.setTo(0, depth != depth);
+  std::vector<cv::Mat> planes = {depth};
+  for (Band b : {Band::Red, Band::Green, Band::Blue}) {
+    cv::Mat c;
+    image.band(b).convertTo(c, CV_32F, s);
+    c.setTo(0, c != c);
+    planes.push_back(c);
+  }
+  cv::Mat joint;
+  cv::merge(planes, joint);
+  return joint;
+}
+
 FrameRegions regionsOf(const Frame& frame, const FusionParams& p, StageTimings& timings) {
   requireParts(frame);
   const MultispectralImage& image = frame.camera()->image;
@@ -90,7 +115,10 @@ FrameRegions regionsOf(const Frame& frame, const FusionParams& p, StageTimings& 
   sp.sigma = p.segmentationSigma;
   sp.k = p.segmentationK;
   sp.minSize = std::max(1, static_cast<int>(p.minSizeFraction * cv::countNonZero(r.ioi)));
-  r.seg = segmentation::segmentDepth(dense, r.ioi, sp);
+  sp.pyramidLevels = p.segmentationPyramid;
+  r.seg = p.colourWeight > 0 ? segmentation::segmentImage(depthColourImage(dense, image, p.colourWeight),
+                                                          sp, r.ioi)
+                             : segmentation::segmentDepth(dense, r.ioi, sp);
   lap("segmentation");
   // 2D: intensity statistics and HSV histograms per region.
   const int n = r.seg.count;
@@ -177,7 +205,7 @@ struct FusionModel {
   features::DistanceHistogram hs{};
   std::unique_ptr<features::QuadraticFormDistance> dq;
   std::unique_ptr<features::QuadraticHistogramDistance> dk;
-  std::unique_ptr<ml::SvmClassifier> svm;
+  std::unique_ptr<ml::Classifier> svm;
   ml::GridSearchResult grid;
   std::size_t regions = 0;
 
@@ -201,42 +229,55 @@ struct FusionModel {
 
 namespace {
 
-// Region labels from the vegetation truth: 1 when more than half of its pixels are vegetation.
-std::vector<int> regionLabels(const FrameRegions& r, const cv::Mat& truth) {
-  std::vector<int> veg(static_cast<std::size_t>(r.seg.count), 0), all(veg);
+// Region labels from the vegetation truth: 1 when more than half of its pixels are vegetation;
+// -1 (not trained on) when at most half of its pixels are in `usable` (empty = all usable).
+std::vector<int> regionLabels(const FrameRegions& r, const cv::Mat& truth, const cv::Mat& usable) {
+  const auto n = static_cast<std::size_t>(r.seg.count);
+  std::vector<int> veg(n, 0), used(n, 0), all(n, 0);
   for (int y = 0; y < truth.rows; ++y) {
     const int* l = r.seg.labels.ptr<int>(y);
     const std::uint8_t* t = truth.ptr<std::uint8_t>(y);
+    const std::uint8_t* u = usable.empty() ? nullptr : usable.ptr<std::uint8_t>(y);
     for (int x = 0; x < truth.cols; ++x) {
       if (l[x] < 0) continue;
-      ++all[static_cast<std::size_t>(l[x])];
-      veg[static_cast<std::size_t>(l[x])] += t[x] != 0 ? 1 : 0;
+      const auto k = static_cast<std::size_t>(l[x]);
+      ++all[k];
+      if (u != nullptr && u[x] == 0) continue;
+      ++used[k];
+      veg[k] += t[x] != 0 ? 1 : 0;
     }
   }
-  std::vector<int> out(veg.size());
-  for (std::size_t k = 0; k < veg.size(); ++k) out[k] = 2 * veg[k] > all[k] ? 1 : 0;
+  std::vector<int> out(n);
+  for (std::size_t k = 0; k < n; ++k) out[k] = 2 * used[k] <= all[k] ? -1 : (2 * veg[k] > used[k] ? 1 : 0);
   return out;
 }
 
 }  // namespace
 
-FusionClassifier FusionClassifier::train(const std::vector<Frame>& frames,
-                                         const FusionParams& params) {
+FusionClassifier FusionClassifier::train(const std::vector<Frame>& frames, const FusionParams& params,
+                                         const std::vector<cv::Mat>& truthMasks) {
   params.validate();
   if (frames.empty()) throw Error("fusion", "no training frames");
+  if (!truthMasks.empty() && truthMasks.size() != frames.size())
+    throw Error("fusion", "truthMasks: " + std::to_string(truthMasks.size()) + " masks for " +
+                              std::to_string(frames.size()) + " frames");
   auto model = std::make_unique<detail::FusionModel>();
   model->params = params;
   std::vector<FrameRegions> regions;
   std::vector<std::vector<int>> labels;
   std::vector<std::vector<float>> vegHsv;
   std::vector<features::DistanceHistogram> vegRanges;
-  for (const Frame& f : frames) {
+  for (std::size_t fi = 0; fi < frames.size(); ++fi) {
+    const Frame& f = frames[fi];
     StageTimings ignored;
     regions.push_back(regionsOf(f, params, ignored));
     const CameraImage* cam = f.camera();
     if (!cam->truth || cam->truth->vegetation.empty())
       throw Error(f.id, "training frame has no vegetation truth");
-    labels.push_back(regionLabels(regions.back(), cam->truth->vegetation));
+    const cv::Mat usable = truthMasks.empty() ? cv::Mat() : truthMasks[fi];
+    if (!usable.empty() && (usable.type() != CV_8UC1 || usable.size() != cam->truth->vegetation.size()))
+      throw Error(f.id, "truth mask must be CV_8UC1 of the camera's size");
+    labels.push_back(regionLabels(regions.back(), cam->truth->vegetation, usable));
     for (int k = 0; k < regions.back().seg.count; ++k) {
       if (labels.back()[static_cast<std::size_t>(k)] != 1) continue;
       vegHsv.push_back(regions.back().hsv.histogram(k));
@@ -256,17 +297,16 @@ FusionClassifier FusionClassifier::train(const std::vector<Frame>& frames,
   data.featureNames = fusionFeatureNames(params.features);
   std::vector<cv::Mat> rows;
   for (std::size_t i = 0; i < regions.size(); ++i) {
-    rows.push_back(model->featureRows(regions[i]));
-    data.labels.insert(data.labels.end(), labels[i].begin(), labels[i].end());
+    const cv::Mat f = model->featureRows(regions[i]);
+    for (int k = 0; k < f.rows; ++k) {
+      if (labels[i][static_cast<std::size_t>(k)] < 0) continue;  // outside the usable truth
+      rows.push_back(f.row(k));
+      data.labels.push_back(labels[i][static_cast<std::size_t>(k)]);
+    }
   }
   cv::vconcat(rows, data.features);
   model->regions = data.size();
-  ml::SvmParams base;
-  model->grid = ml::gridSearchSvm(data, base, params.grid);
-  base.C = model->grid.bestC;
-  base.gamma = model->grid.bestGamma;
-  model->svm = std::make_unique<ml::SvmClassifier>(base);
-  model->svm->train(data);
+  model->svm = detail::trainGridSearchedSvm(data, params.grid, model->grid);
   return FusionClassifier(std::move(model));
 }
 
@@ -307,6 +347,67 @@ FusionResult FusionClassifier::classify(const Frame& frame) const {
   out.timings.add("classify", std::chrono::duration<double, std::milli>(t1 - t0).count());
   out.timings.setTotalMs(std::chrono::duration<double, std::milli>(t1 - start).count());
   return out;
+}
+
+nlohmann::json FusionClassifier::toDocument() const {
+  const detail::FusionModel& m = *model_;
+  const ml::Classifier::Files files = m.svm->toFiles("fusion.svm");
+  return {{"format", kFusionModelFormat},
+          {"version", 1},
+          {"method", "fusion"},
+          {"params", FusionParams::table().toJson(m.params)},
+          {"features", fusionFeatureNames(m.params.features)},
+          {"h_v", m.hv},
+          {"h_s", std::vector<double>(m.hs.begin(), m.hs.end())},
+          {"grid_search", {{"C", m.grid.bestC}, {"gamma", m.grid.bestGamma}, {"score", m.grid.bestScore}}},
+          {"training_regions", m.regions},
+          {"classifier", {{"sidecar", nlohmann::json::parse(files.sidecar)}, {"model", files.model}}}};
+}
+
+FusionClassifier FusionClassifier::fromDocument(const nlohmann::json& doc, const std::string& subject) {
+  if (!doc.is_object() || !doc.contains("format"))
+    throw Error(subject, "not a sylva model document (no \"format\")");
+  const std::string format = doc["format"].is_string() ? doc["format"].get<std::string>() : "?";
+  if (format != kFusionModelFormat) {
+    const std::string method = doc.contains("method") && doc["method"].is_string() ? doc["method"].get<std::string>() : "";
+    throw Error(subject, "is a " + format + (method.empty() ? "" : " (method " + method + ")") +
+                             " document, not a fusion model (train one with sylva train fusion)");
+  }
+  try {
+    if (doc.at("version").get<int>() != 1)
+      throw Error(subject, "fusion model version " + doc.at("version").dump() + " is not supported (1)");
+    auto model = std::make_unique<detail::FusionModel>();
+    FusionParams::table().readJson(model->params, doc.at("params"), "params");
+    model->params.validate("params");
+    model->hv = doc.at("h_v").get<std::vector<float>>();
+    if (static_cast<int>(model->hv.size()) != features::HsvHistogramParams{}.bins())
+      throw Error(subject, "h_v has " + std::to_string(model->hv.size()) + " bins, expected " +
+                               std::to_string(features::HsvHistogramParams{}.bins()));
+    for (double v : model->hv)
+      if (!std::isfinite(v)) throw Error(subject, "h_v holds a non-finite value");
+    const auto hs = doc.at("h_s").get<std::vector<double>>();
+    if (hs.size() != model->hs.size())
+      throw Error(subject, "h_s has " + std::to_string(hs.size()) + " bins, expected " + std::to_string(model->hs.size()));
+    std::copy(hs.begin(), hs.end(), model->hs.begin());
+    model->dq = std::make_unique<features::QuadraticFormDistance>(features::QuadraticFormDistance::fromModel(model->hv));
+    model->dk = std::make_unique<features::QuadraticHistogramDistance>(model->hs);
+    const nlohmann::json& gs = doc.at("grid_search");
+    model->grid.bestC = gs.at("C").get<double>();
+    model->grid.bestGamma = gs.at("gamma").get<double>();
+    model->grid.bestScore = gs.at("score").get<double>();
+    model->regions = doc.at("training_regions").get<std::size_t>();
+    const nlohmann::json& c = doc.at("classifier");
+    model->svm = ml::loadClassifierFromBytes(c.at("sidecar").dump(), c.at("model").get<std::string>(), subject);
+    if (model->svm->dims() != static_cast<int>(fusionFeatureNames(model->params.features).size()))
+      throw Error(subject, "classifier has " + std::to_string(model->svm->dims()) + " features, params.features says " +
+                               std::to_string(fusionFeatureNames(model->params.features).size()));
+    return FusionClassifier(std::move(model));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(subject, std::string("damaged fusion model: ") + e.what());
+  } catch (const Error& e) {
+    if (e.subject() == subject) throw;
+    throw Error(subject, e.what());
+  }
 }
 
 const FusionParams& FusionClassifier::params() const noexcept { return model_->params; }

@@ -64,10 +64,10 @@ TEST_F(HelpExamples, EveryHelpExampleRunsAsWritten) {
   fs::create_directories(work);
 
   const std::vector<std::string> commands = {
-      "", "synth", "synth scene", "dataset info", "relight", "index", "detect", "detect vegetation", "eval vegetation", "segment", "features",
+      "", "synth", "synth scene", "train fusion", "dataset info", "relight", "index", "detect", "detect vegetation", "eval vegetation", "segment", "features",
       "features color", "features texture", "train spreading", "train structure", "train", "classify cloud",
       "classify", "eval cloud", "eval", "bench", "bench segment", "bench texture", "bench features",
-      "bench spreading", "bench structure", "project", "map", "depth", "depth correct", "eval depth", "bench depth", "report"};
+      "bench spreading", "bench structure", "project", "map", "depth", "depth correct", "eval depth", "bench depth", "bench fusion", "report"};
   std::set<std::string> done;
   std::size_t ran = 0;
   for (const std::string& command : commands) {
