@@ -9,6 +9,7 @@
 #include <opencv2/core/utility.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -54,8 +55,16 @@ struct SceneOptions {
   double fps = 30.0;
   int threads = 0;
   std::string spectra;
+  std::string setup = "forward";   // MultiCam set-up: forward (rig camera) or look-down (Fig. 5.1(b))
+  int groundReference = 0;         // > 0: record the flat-ground reference from this many frames
+  double yawDeg = 0.0;             // camera yaw on the robot (left +)
   RerunOptions rerun;
 };
+
+// Look-down set-up of ch. 5 (Fig. 5.1(b)): the rig camera (and so the MultiCam, which sits at its
+// pose) pitched down by eq. 5.1 so the upper edge of the MultiCam's vertical field of view meets
+// the flat ground at kLookDownFarSlantM, inside the 7.49 m unambiguous range of 20 MHz.
+constexpr double kLookDownFarSlantM = 7.0;
 
 // The camera files are linear radiometry (what the methods consume); a person looks at an
 // sRGB-encoded copy, <stem>_display.png, written next to <stem>_rgb.png.
@@ -141,6 +150,19 @@ sim::SimulationParams buildParams(const SceneOptions& o, std::vector<std::string
       p.spectraDir = fs::path(o.spectra);
     }
     if (o.threads < 0) throw Error("--threads", "must be >= 0 (0 = all cores)");
+    if (o.setup != "forward" && o.setup != "look-down")
+      throw Error("--setup", "unknown set-up '" + o.setup + "' (known: forward, look-down)");
+    const bool multicam = std::find(external.begin(), external.end(), "multicam") != external.end();
+    if (o.setup == "look-down") {
+      if (!multicam) throw Error("--setup", "look-down is the MultiCam's set-up: add multicam to --sensors");
+      const sim::MultiCamModel mc = sim::MultiCamModel::standard();
+      const double vfov = 2.0 * std::atan(0.5 * mc.colour.height / mc.colour.fy) * 180.0 / M_PI;
+      p.rig.cameraPitchDeg = sim::lookDownPitchDeg(p.rig.cameraHeightM, kLookDownFarSlantM, vfov);
+    }
+    if (!(std::abs(o.yawDeg) <= 90)) throw Error("--yaw", "must be in [-90, 90] degrees");
+    p.rig.cameraYawDeg = o.yawDeg;
+    if (o.groundReference < 0 || o.groundReference > 256) throw Error("--ground-reference", "must be in [0, 256] frames");
+    if (o.groundReference > 0 && !multicam) throw Error("--ground-reference", "needs multicam in --sensors");
     p.externalSensors = static_cast<int>(external.size());
     p.validate();
     // Parse the scene description now (bad YAML / unknown preset) rather than after mkdir.
@@ -168,7 +190,9 @@ void runScene(const SceneOptions& o, Context& ctx) {
                          {"seed", params.seed},  {"sensors", o.sensors},  {"frames", params.frames},
                          {"size", o.size},       {"lidar", o.lidar},      {"lighting", o.lighting},
                          {"active_nir", o.activeNir}, {"bit_depth", o.bitDepth}, {"fps", o.fps},
-                         {"spectra", o.spectra.empty() ? "baked" : o.spectra}};
+                         {"spectra", o.spectra.empty() ? "baked" : o.spectra}, {"setup", o.setup},
+                         {"camera_pitch_deg", params.rig.cameraPitchDeg}, {"camera_yaw_deg", params.rig.cameraYawDeg},
+                         {"ground_reference_frames", o.groundReference}};
   report.setPlanned(static_cast<std::size_t>(params.frames));
   Progress progress(static_cast<std::size_t>(params.frames), ctx, "frames");
   const bool multicam = std::find(external.begin(), external.end(), "multicam") != external.end();
@@ -184,6 +208,17 @@ void runScene(const SceneOptions& o, Context& ctx) {
   sim::SimulationResult result;
   try {
     result = sim::writeFrames(params, out, [&](const sim::FrameContext& f) {
+      if (multicam && o.groundReference > 0 && f.frame == 0) {
+        // §5.2's reference: the same mount over a flat, level, empty ground (no vibration).
+        sim::SimulationParams still = params;
+        still.motion = {};
+        const sim::Scene flat = sim::buildScene(sim::SceneDescription{}, params.seed);
+        sim::MultiCamModel refModel = mcModel;
+        refModel.colour.pose = sim::rigPoses(flat, still, 0).camera;
+        const cv::Mat range = sim::renderFlatGroundReference(refModel, mcParams, f.table, params.seed, o.groundReference);
+        sim::writeFlatGroundReference(out, range, params.rig.cameraHeightM, params.rig.cameraPitchDeg,
+                                      o.groundReference);
+      }
       if (multicam) {
         mcModel.colour.pose = f.poses.camera;
         sim::writeMultiCamFrame(out, f.frame,
@@ -217,7 +252,11 @@ void runScene(const SceneOptions& o, Context& ctx) {
       progress.step(std::string("frame ") + id);
       throwIfInterrupted();  // between frames: the frame just written is complete
     });
-    if (multicam) sim::writeMultiCamCalib(out, mcModel, mcParams.pmd);
+    if (multicam) {
+      // The mount of the optical centre above the robot's ground (zero roll / yaw): what the
+      // flat-ground reconstruction of §5.2 assumes and checks the reference against.
+      sim::writeMultiCamCalib(out, mcModel, mcParams.pmd, params.rig.cameraHeightM, params.rig.cameraPitchDeg);
+    }
     if (stereo) sim::writeStereoCalib(out, stModel);
   } catch (const Interrupted&) {
     report.markInterrupted();
@@ -280,6 +319,17 @@ void registerSynthSceneCommand(CLI::App& synth, Context& ctx) {
   cmd->add_option("--threads", o->threads, "Render threads (0 = all cores); output is identical for any count")
       ->capture_default_str();
   cmd->add_option("--spectra", o->spectra, "Folder of measured spectra; default: the baked table");
+  cmd->add_option("--setup", o->setup,
+                  "Camera set-up: forward (pitch 5 deg) or look-down (ch. 5 Fig. 5.1(b): pitch of eq. 5.1, far edge "
+                  "of the MultiCam's view 7 m away on flat ground)")
+      ->capture_default_str();
+  cmd->add_option("--yaw", o->yawDeg,
+                  "Camera yaw on the robot, degrees (left +): e.g. a look-down MultiCam watching the trail's edge")
+      ->capture_default_str();
+  cmd->add_option("--ground-reference", o->groundReference,
+                  "Also record the MultiCam's flat-ground reference (§5.2) averaged over N frames: "
+                  "multicam_ground_reference.tiff/.yaml")
+      ->capture_default_str();
   cmd->footer(
       "Writes <sensor>_<frame>_<what>.<ext> files (camera_0000_rgb.png, camera_0000_nir.png (linear),\n"
       "camera_0000_display.png (sRGB, for people),\n"

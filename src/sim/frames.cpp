@@ -93,7 +93,8 @@ RigPoses rigPoses(const Scene& scene, const SimulationParams& params, int frame)
   M.m[0][0] = 0; M.m[0][1] = 0; M.m[0][2] = 1;
   M.m[1][0] = -1; M.m[1][1] = 0; M.m[1][2] = 0;
   M.m[2][0] = 0; M.m[2][1] = -1; M.m[2][2] = 0;
-  Pose camInRobot{Mat3::rotY(static_cast<float>(params.rig.cameraPitchDeg * M_PI / 180.0)) * M,
+  Pose camInRobot{Mat3::rotZ(static_cast<float>(params.rig.cameraYawDeg * M_PI / 180.0)) *
+                      Mat3::rotY(static_cast<float>(params.rig.cameraPitchDeg * M_PI / 180.0)) * M,
                   {static_cast<float>(params.rig.cameraForwardM), 0, static_cast<float>(params.rig.cameraHeightM)}};
   Pose lidarInRobot{Mat3{}, {0, 0, static_cast<float>(params.rig.lidarHeightM)}};
   p.robot = p.robot * vibrationOffset(params.motion.vibration, params.seed, frame);

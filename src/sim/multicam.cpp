@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "sensor_files.hpp"
+#include "sylva/calibration/multicam_geometry.hpp"
 #include "sylva/calibration/pmd.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/io/atomic_write.hpp"
@@ -86,11 +88,7 @@ void MultiCamParams::validate() const {
 }
 
 double lookDownPitchDeg(double heightM, double farSlantM, double vfovDeg) {
-  requirePositive(heightM, "multicam.heightM");
-  if (!(farSlantM > heightM) || !std::isfinite(farSlantM))
-    throw Error("multicam.farSlantM", "must be larger than the mounting height");
-  if (!(vfovDeg > 0 && vfovDeg < 180)) throw Error("multicam.vfovDeg", "must be in (0, 180)");
-  return std::asin(heightM / farSlantM) * 180.0 / M_PI + 0.5 * vfovDeg;  // eq. 5.1
+  return calibration::lookDownPitch(heightM, farSlantM, vfovDeg);  // eq. 5.1
 }
 
 MultiCamFrame renderMultiCam(const Scene& scene, const MultiCamModel& model, const MultiCamParams& params,
@@ -231,7 +229,8 @@ void writeMultiCamFrame(const std::filesystem::path& dir, int frameIndex, const 
   io::writeImageAtomic(dir / (p + "_nir.png"), pmdToColourGrid(amp16, model));
 }
 
-void writeMultiCamCalib(const std::filesystem::path& dir, const MultiCamModel& model, const PmdParams& pmd) {
+void writeMultiCamCalib(const std::filesystem::path& dir, const MultiCamModel& model, const PmdParams& pmd,
+                        double mountHeightM, double mountPitchDeg) {
   using detail::yamlNumber;
   const CameraModel p = model.pmdCamera();
   std::string s =
@@ -248,7 +247,44 @@ void writeMultiCamCalib(const std::filesystem::path& dir, const MultiCamModel& m
        yamlNumber(calibration::pmdAmbiguityRangeM(pmd.modulationHz)) + "\nintegration_ms: " +
        yamlNumber(pmd.integrationMs) + "\nsample_convention: \"A_k = b + a sin(phi + (k-1) pi/2)\"\n"
        "distance: radial\n";
+  if (mountHeightM > 0)
+    s += "mount:\n  height_m: " + yamlNumber(mountHeightM) + "\n  pitch_deg: " + yamlNumber(mountPitchDeg) + "\n";
   io::writeFileAtomic(dir / "multicam_calib.yaml", s);
+}
+
+cv::Mat renderFlatGroundReference(const MultiCamModel& model, const MultiCamParams& params,
+                                  const synth::BandTable& table, std::uint64_t seed, int frames) {
+  if (frames < 1 || frames > 256) throw Error("multicam.referenceFrames", "must be in [1, 256]");
+  const Scene flat = buildScene(SceneDescription{}, seed);
+  const cv::Size size(model.pmdWidth(), model.pmdHeight());
+  cv::Mat sum = cv::Mat::zeros(size, CV_64F), count = cv::Mat::zeros(size, CV_64F);
+  for (int f = 0; f < frames; ++f) {
+    const MultiCamFrame mf = renderMultiCam(flat, model, params, table, seed, static_cast<std::uint64_t>(f));
+    cv::Mat d;
+    mf.distance.convertTo(d, CV_64F);
+    cv::add(sum, d, sum, mf.valid);
+    cv::add(count, cv::Scalar(1.0), count, mf.valid);
+  }
+  cv::Mat range(size, CV_32F);
+  for (int j = 0; j < size.height; ++j)
+    for (int i = 0; i < size.width; ++i) {
+      const double n = count.at<double>(j, i);
+      range.at<float>(j, i) = n > 0 ? static_cast<float>(sum.at<double>(j, i) / n) : std::numeric_limits<float>::quiet_NaN();
+    }
+  return range;
+}
+
+void writeFlatGroundReference(const std::filesystem::path& dir, const cv::Mat& range, double heightM, double pitchDeg,
+                              int frames) {
+  using detail::yamlNumber;
+  io::writeImageAtomic(dir / "multicam_ground_reference.tiff", range);
+  const std::string s =
+      "# sylva simulator: flat-ground reference of the MultiCam (dissertation 5.2), radial distances r_i in\n"
+      "# multicam_ground_reference.tiff (float32 m, NaN = no usable return), mean of `frames` recordings.\n"
+      "height_m: " + yamlNumber(heightM) + "\npitch_deg: " + yamlNumber(pitchDeg) + "\nframes: " +
+      std::to_string(frames) + "\nwidth: " + std::to_string(range.cols) + "\nheight: " + std::to_string(range.rows) +
+      "\n";
+  io::writeFileAtomic(dir / "multicam_ground_reference.yaml", s);
 }
 
 }  // namespace sylva::sim

@@ -3,7 +3,7 @@
 // and a dataset manifest. This is the library function behind `sylva synth scene`.
 //
 // Rig (robot frame: x forward, y left, z up, origin on the ground under the lidar): camera at
-// (cameraForwardM, 0, cameraHeightM) pitched down by cameraPitchDeg; lidar at (0, 0,
+// (cameraForwardM, 0, cameraHeightM) pitched down by cameraPitchDeg (then turned by cameraYawDeg); lidar at (0, 0,
 // lidarHeightM), axes = robot axes. Frame k: the robot stands on the trail centre at x = startX +
 // k * frameStepM, heading along the trail, on the terrain surface.
 //
@@ -49,6 +49,7 @@ namespace sylva::sim {
 
 struct RigGeometry {
   double cameraForwardM = 0.3, cameraHeightM = 1.2, cameraPitchDeg = 5.0;
+  double cameraYawDeg = 0.0;  // camera turned left (+) / right (-) about the robot's z axis, after the pitch
   double lidarHeightM = 1.8;
 };
 

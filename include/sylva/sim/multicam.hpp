@@ -130,8 +130,23 @@ double lookDownPitchDeg(double heightM, double farSlantM, double vfovDeg);
 void writeMultiCamFrame(const std::filesystem::path& dir, int frameIndex, const MultiCamFrame& frame,
                         const MultiCamModel& model);
 // dir/multicam_calib.yaml: colour K, PMD K, block, registration offset, modulation frequency and
-// ambiguity range, integration time (once per run).
-void writeMultiCamCalib(const std::filesystem::path& dir, const MultiCamModel& model, const PmdParams& pmd);
+// ambiguity range, integration time (once per run); with mountHeightM > 0 also the mount
+// (`mount: {height_m, pitch_deg}`: optical centre above the ground, pitch down, zero roll / yaw),
+// which calibration/multicam_geometry.hpp needs for the flat-ground reconstruction of §5.2.
+void writeMultiCamCalib(const std::filesystem::path& dir, const MultiCamModel& model, const PmdParams& pmd,
+                        double mountHeightM = 0.0, double mountPitchDeg = 0.0);
+
+// The recorded flat-ground reference of §5.2: the MultiCam at `model.colour.pose` above a flat,
+// level, empty ground (SceneDescription defaults: dry soil, no objects), `frames` PMD frames
+// averaged per pixel over the frames where the pixel is valid (NaN where never valid: rays above the
+// horizon, weak returns). CV_32FC1 radial metres, PMD size. Deterministic for (model, params,
+// seed, frames).
+cv::Mat renderFlatGroundReference(const MultiCamModel& model, const MultiCamParams& params,
+                                  const synth::BandTable& table, std::uint64_t seed, int frames);
+// dir/multicam_ground_reference.tiff (the range above) and dir/multicam_ground_reference.yaml
+// (height_m, pitch_deg, frames, width, height), atomic.
+void writeFlatGroundReference(const std::filesystem::path& dir, const cv::Mat& range, double heightM, double pitchDeg,
+                              int frames);
 
 // PMD image (any type) resampled onto the colour grid through the registration (nearest: each
 // colour pixel takes the PMD pixel covering it; colour pixels outside the PMD grid get 0).
