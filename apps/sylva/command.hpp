@@ -62,5 +62,7 @@ void registerProjectCommand(CLI::App& app, Context& ctx);  // `sylva project` (i
 void registerDepthCommand(CLI::App& app, Context& ctx);      // `sylva depth correct`
 void registerEvalDepthCommand(CLI::App& app, Context& ctx);  // after registerEvalCommand
 void registerBenchDepthCommand(CLI::App& app, Context& ctx);
+void registerTrainMultiCamCommand(CLI::App& app, Context& ctx);  // `sylva train multicam` (issue 16)
+void registerBenchMultiCamCommand(CLI::App& app, Context& ctx);  // `sylva bench multicam`
 
 }  // namespace sylva::cli

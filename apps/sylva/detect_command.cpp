@@ -7,6 +7,7 @@
 #include "command.hpp"
 #include "output_folder.hpp"
 #include "sylva/io/dataset.hpp"
+#include "multicam_support.hpp"
 #include "vegetation_run.hpp"
 
 namespace sylva::cli {
@@ -34,6 +35,8 @@ struct DetectOptions {
   CLI::Option* etaOpt = nullptr;
   std::vector<CLI::Option*> indexOnly;  // --index, --threshold, --seed-rule, --tau, --eta
   SpreadingOptions spreading;
+  std::string model;            // --method multicam
+  std::string groundReference;  // --method multicam
 };
 
 vegetation::IndexDetectorParams detectorParams(const DetectOptions& o) {
@@ -88,7 +91,29 @@ std::unique_ptr<vegetation::Detector> makeMethod(const DetectOptions& o) {
   }
 }
 
+// `--method multicam`: the MultiCam classifier of a model file over a sim: dataset
+// (multicam_detect.cpp); the index / spreading options do not apply.
+void runMultiCamDetect(const DetectOptions& o, Context& ctx) {
+  for (const CLI::Option* opt : o.indexOnly)
+    if (opt->count()) throw Error(opt->get_name(), "does not apply to --method multicam (the model says everything)");
+  if (o.spreading.given()) throw Error("--set", "does not apply to --method multicam");
+  if (o.model.empty()) throw Error("--model", "required with --method multicam (sylva train multicam --out MODEL)");
+  if (o.dataset.empty() || o.dataset.rfind("sim:", 0) != 0)
+    throw Error("--dataset", "--method multicam reads MultiCam frames: give --dataset sim:DIR");
+  if (o.noScores && o.productsOpt->count()) throw Error("--no-scores", "excludes --products (say it in --products)");
+  MultiCamDetectRun run;
+  run.dataset = o.dataset;
+  run.model = o.model;
+  run.groundReference = o.groundReference;
+  run.out = o.out;
+  run.rerun = o.rerun;
+  run.products = parseProducts(o.noScores ? "mask,overlay" : o.products);
+  runMultiCamDetection(run, ctx);
+}
+
 void runDetect(const DetectOptions& o, Context& ctx) {
+  if (o.method == "multicam") return runMultiCamDetect(o, ctx);
+  if (!o.model.empty()) throw Error("--model", "only applies with --method multicam");
   if (o.deprecatedSeed)
     std::fprintf(stderr, "sylva: warning: --seed (the seed rule) is deprecated: use --seed-rule (--seed is a number "
                          "in every other command)\n");
@@ -174,6 +199,9 @@ void registerDetectCommand(CLI::App& app, Context& ctx) {
                           ->capture_default_str();
   veg->add_flag("--no-scores", opts->noScores, "Skip the float score TIFFs (= --products mask,overlay)");
   addRerunOptions(*veg, opts->rerun, true);
+  veg->add_option("--model", opts->model, "--method multicam: the model file of sylva train multicam");
+  veg->add_option("--ground-reference", opts->groundReference,
+                  "--method multicam: flat-ground reference .tiff (default RUN/multicam_ground_reference.tiff)");
 
   CLI::Option* ds = veg->add_option("--dataset", opts->dataset,
                                     "Dataset spec: cwfid:DIR, csv:FILE (or FILE.csv), synthetic:DIR");
@@ -193,7 +221,8 @@ void registerDetectCommand(CLI::App& app, Context& ctx) {
       "colour-mapped) and, for spreading, <id>_seed.png, <id>_vision.png, <id>_spectral.png (masks),\n"
       "<id>_texture.tiff/.png (texture confidence).\n"
       "Method specs: index:NAME (default threshold), index:NAME@T, index:NAME@otsu, index:vinorm@M/N,\n"
-      "seed, seed@TAU/ETA, spreading, spreading@KEY=VALUE[/KEY=VALUE...] (docs/cli.md).\n"
+      "seed, seed@TAU/ETA, spreading, spreading@KEY=VALUE[/KEY=VALUE...] (docs/cli.md), or multicam with\n"
+      "--model MODEL --dataset sim:DIR (ch. 5 MultiCam classifier; also writes <id>_points.ply).\n"
       "A bad item prints one 'sylva: error: <file>: <problem>' line and is skipped; the exit code is\n"
       "then 2 (1 when every item failed). OUT must be new or empty: --overwrite replaces an earlier run's\n"
       "files, --resume finishes an interrupted run. Ctrl-C stops after the current item (exit 130).\n\n"

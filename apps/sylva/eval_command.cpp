@@ -13,6 +13,7 @@
 #include "sylva/io/dataset.hpp"
 #include "interrupt.hpp"
 #include "output_folder.hpp"
+#include "multicam_support.hpp"
 #include "vegetation_run.hpp"
 
 namespace sylva::cli {
@@ -83,14 +84,27 @@ void runPredEval(const EvalOptions& o, eval::Protocol protocol, Context& ctx) {
     throw Error(o.pred, "--pred takes the folder holding <id>_mask.png (the --out of sylva detect), not a file");
   if (!std::filesystem::is_directory(o.pred))
     throw Error(o.pred, "prediction folder not found (--pred takes the --out folder of sylva detect)");
-  const io::Dataset ds = io::openDataset(o.dataset);
-  const std::filesystem::path out = evalReportPath(o, o.pred);
-  const EvalOutcome res = evaluatePredictions(ds, o.pred, ctx, protocol, o.superpixels, out.parent_path());
+  std::size_t itemCount = 0;
+  std::filesystem::path out;
+  EvalOutcome res;
+  if (o.dataset.rfind("sim:", 0) == 0) {
+    // MultiCam frames of the simulator: masks are scored in the MultiCam colour image.
+    if (protocol != eval::Protocol::Pixel) throw Error("--protocol", "sim: datasets are scored per pixel only");
+    const io::FrameDataset fds = io::openFrameDataset(o.dataset);
+    out = evalReportPath(o, o.pred);
+    res = evaluateMultiCamPredictions(fds, o.pred, ctx, out.parent_path());
+    itemCount = multiCamItems(fds).size();
+  } else {
+    const io::Dataset ds = io::openDataset(o.dataset);
+    out = evalReportPath(o, o.pred);
+    res = evaluatePredictions(ds, o.pred, ctx, protocol, o.superpixels, out.parent_path());
+    itemCount = ds.items.size();
+  }
   writeEvalReport(res.json, out, res.report.items().size());
   std::printf("%s", res.report.formatTable(!o.summaryOnly).c_str());
   if (protocol == eval::Protocol::Superpixel)
     std::printf("(counts are superpixels)\n");
-  std::printf("sylva eval: %zu of %zu item(s) evaluated", res.report.items().size(), ds.items.size());
+  std::printf("sylva eval: %zu of %zu item(s) evaluated", res.report.items().size(), itemCount);
   if (res.failed) std::printf(" (%zu failed)", res.failed);
   if (res.report.items().empty())
     std::printf(", nothing written\n");
@@ -174,7 +188,7 @@ void registerEvalCommand(CLI::App& app, Context& ctx) {
       "vegetation", "Score vegetation masks against truth (pixel IoU, precision, recall, F1, accuracy, TNR), "
                     "or run several methods side by side and print the Table 6.1 confusion per lighting group");
   auto opts = std::make_shared<EvalOptions>();
-  veg->add_option("--dataset", opts->dataset, "Dataset spec with truth: cwfid:DIR, csv:FILE, synthetic:DIR")
+  veg->add_option("--dataset", opts->dataset, "Dataset spec with truth: cwfid:DIR, csv:FILE, synthetic:DIR, sim:DIR (MultiCam frames, scored in the colour image)")
       ->required();
   veg->add_option("-p,--pred", opts->pred, "Folder holding <id>_mask.png for every item (sylva detect's --out)");
   veg->add_option("--methods", opts->methods,

@@ -55,6 +55,8 @@ int main(int argc, char** argv) {
   sylva::cli::registerDepthCommand(app, ctx);
   sylva::cli::registerEvalDepthCommand(app, ctx);
   sylva::cli::registerBenchDepthCommand(app, ctx);
+  sylva::cli::registerTrainMultiCamCommand(app, ctx);
+  sylva::cli::registerBenchMultiCamCommand(app, ctx);
   app.require_subcommand(1);
   // Set after registration: subcommands copy their parent's footer when they are created.
   app.footer(
