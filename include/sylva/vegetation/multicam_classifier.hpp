@@ -70,9 +70,9 @@ struct MultiCamParams {
   MultiCamMethod method = MultiCamMethod::Regions;
   MultiCamFeatureSet features;
   MultiCamFeatureParams extraction;
-  int maxTrainingRegions = 6000;
+  int maxTrainingRegions = 2500;
   int pixelsPerFrame = 400;  // pixel baselines: training pixels per frame
-  ml::GridSearchParams grid{{-1, 11, 2}, {-7, 3, 2}, 3, 1, ml::CvMetric::BalancedAccuracy, true};
+  ml::GridSearchParams grid{{-1, 11, 4}, {-7, 2, 3}, 3, 1, ml::CvMetric::BalancedAccuracy, true};
   static const ParamTable<MultiCamParams>& table();
   void validate(const std::string& prefix = "multicam") const;
 };
