@@ -100,12 +100,14 @@ PmdValidity pmdValidity(const cv::Mat* samples, const cv::Mat& amplitude, const 
   PmdValidity v;
   for (cv::Mat* m : {&v.valid, &v.weak, &v.saturated, &v.flying}) *m = cv::Mat::zeros(size, CV_8UC1);
   const auto at = [&](int j, int i) { return distance.at<float>(j, i); };
-  // A neighbour pair (a, b) around d: d strictly between them and far from both.
-  const auto between = [&](float d, float a, float b) {
-    if (!std::isfinite(a) || !std::isfinite(b)) return false;
+  // Along one axis: d strictly between its neighbours a, b, and far from the extrapolation of each
+  // side (2a - a2, 2b - b2, from the pixels two steps away): a mixed pixel fits neither surface,
+  // while a smooth oblique surface (far ground rows, where distances grow fast) fits both.
+  const auto mixed = [&](float d, float a2, float a, float b, float b2) {
+    if (!std::isfinite(a) || !std::isfinite(b) || !std::isfinite(a2) || !std::isfinite(b2)) return false;
     const double jump = params.flyingJumpFraction * d + params.flyingJumpM;
     const bool inside = (a < d && d < b) || (b < d && d < a);
-    return inside && std::abs(d - a) > jump && std::abs(d - b) > jump;
+    return inside && std::abs(d - (2.0 * a - a2)) > jump && std::abs(d - (2.0 * b - b2)) > jump;
   };
   for (int j = 0; j < size.height; ++j)
     for (int i = 0; i < size.width; ++i) {
@@ -118,8 +120,10 @@ PmdValidity pmdValidity(const cv::Mat* samples, const cv::Mat& amplitude, const 
       const float a = amplitude.at<float>(j, i);
       const bool weak = !(a >= params.minAmplitude);
       bool fly = false;
-      if (std::isfinite(d) && i > 0 && i + 1 < size.width) fly = between(d, at(j, i - 1), at(j, i + 1));
-      if (!fly && std::isfinite(d) && j > 0 && j + 1 < size.height) fly = between(d, at(j - 1, i), at(j + 1, i));
+      if (std::isfinite(d) && i > 1 && i + 2 < size.width)
+        fly = mixed(d, at(j, i - 2), at(j, i - 1), at(j, i + 1), at(j, i + 2));
+      if (!fly && std::isfinite(d) && j > 1 && j + 2 < size.height)
+        fly = mixed(d, at(j - 2, i), at(j - 1, i), at(j + 1, i), at(j + 2, i));
       v.weak.at<std::uint8_t>(j, i) = weak ? 255 : 0;
       v.saturated.at<std::uint8_t>(j, i) = sat ? 255 : 0;
       v.flying.at<std::uint8_t>(j, i) = fly ? 255 : 0;

@@ -121,7 +121,8 @@ const ParamTable<MultiCamFeatureParams>& MultiCamFeatureParams::table() {
           .real("kappa", &P::kappa, Bounds{0, 1, false, true}, "HSV Value threshold of the histograms")
           .real("textureMinEnergy", &P::textureMinEnergy, Bounds::atLeast(0),
                 "uTexf: largest mean AGR below which a region is smooth")
-          .integer("textureLevels", &P::textureLevels, Bounds{0, 3}, "pyramid levels of the texture grey image");
+          .integer("textureLevels", &P::textureLevels, Bounds{0, 3}, "pyramid levels of the texture grey image")
+          .real("defectMinM", &P::defectMinM, Bounds::atLeast(0), "P_noise: smallest plane distance of a defect (m)");
   return t;
 }
 
@@ -247,7 +248,7 @@ MultiCamRegions multiCamRegions(const MultiCamView& view, const MultiCamFeatureP
       r.sSmooth[k] = static_cast<float>(sum / static_cast<double>(d.size()));
       for (double v : d) {
         const double othersMean = (sum - v) / static_cast<double>(d.size() - 1);
-        defects += v > 3.0 * othersMean ? 1 : 0;
+        defects += v > 3.0 * othersMean && v > p.defectMinM ? 1 : 0;
       }
     }
     r.pNoise[k] = static_cast<float>((invalid[k] + defects) / pmdCount[k]);

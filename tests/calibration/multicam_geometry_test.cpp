@@ -47,6 +47,11 @@ TEST(MultiCamGeometry, IdealFlatGroundGivesZeroHeightAndMatchesIntrinsics) {
       EXPECT_NEAR(cv::norm(a - b), 0.0, 1e-3 * std::max(1.0f, ref.range.at<float>(j, i)));
     }
   EXPECT_EQ(n, 64 * 48);  // the look-down view sees ground everywhere
+  // The far rows' fast-growing distances are a smooth surface, not flying pixels.
+  cv::Mat s[4];
+  for (cv::Mat& m : s) m = cv::Mat(in.pmdSize, CV_32F, cv::Scalar(1000));
+  const PmdValidity v = pmdValidity(s, cv::Mat(in.pmdSize, CV_32F, cv::Scalar(500)), ref.range, PmdValidityParams{}, "a1");
+  EXPECT_EQ(v.flyingCount, 0);
 }
 
 TEST(MultiCamGeometry, RaisedPlaneGivesItsHeight) {

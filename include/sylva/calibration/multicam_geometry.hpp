@@ -22,10 +22,12 @@
 //                 surfaces, strong sun): the phase is noise.
 //     saturation  any sample A_k >= saturationLevel or <= 0: the clipped sample breaks the
 //                 four-phase relation of eq. 2.7, so phase and amplitude are wrong.
-//     flying      a mixed pixel at a depth edge: for the left/right or the up/down neighbour pair
-//                 the distance lies strictly between the two neighbours' and differs from both by
-//                 more than flyingJumpFraction * d (+ flyingJumpM): the phasor average of a
-//                 foreground and a background surface gives a distance on neither (§2.4).
+//     flying      a mixed pixel at a depth edge: for the left/right or the up/down neighbours the
+//                 distance lies strictly between the two and differs by more than
+//                 flyingJumpFraction * d + flyingJumpM from the linear extrapolation of each side
+//                 (2 d_1 - d_2 from the pixels one and two steps away): the phasor average of a
+//                 foreground and a background surface (§2.4) fits neither surface, while a smooth
+//                 oblique surface (the far ground rows of the look-down view) fits both.
 //   Non-finite distances are invalid. Each test's mask is returned, so callers can count them.
 // - Errors: sylva::Error(subject, problem). PMD images of a size other than the reference's or the
 //   intrinsics' give Error(<source of the PMD samples>, ...); a reference whose mount (height,

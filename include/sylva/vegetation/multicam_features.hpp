@@ -27,7 +27,8 @@
 //   NaN with fewer than 4 points.
 // - P_noise: (invalid PMD pixels + defects) / PMD pixels of the region; a defect is a valid point
 //   whose plane distance exceeds 3x the mean distance of the region's other points (§5.2, the
-//   3x-mean rule of eq. 2.15). Regions with fewer than 4 valid points count only invalid pixels.
+//   3x-mean rule of eq. 2.15) and by more than defectMinM (1 cm: on a near-perfect plane the 3x rule
+//   alone flags rounding noise). Regions with fewer than 4 valid points count only invalid pixels.
 //   NaN when the region covers no PMD pixel centre.
 // - uTexf: features::UnstructuredPercentageEstimator (18 orientations, §5.4) on the grey image
 //   reduced textureLevels times, regions reduced alike; the region's value is
@@ -83,6 +84,7 @@ struct MultiCamFeatureParams {
   double whiteAmplitudeAt1m = 50000.0;  // amplitude of a white target at 1 m (simulator: c_d x LED x t)
   double kappa = 0.05;                  // HSV Value threshold
   double textureMinEnergy = 0.02;       // uTexf: smooth-region cut (§5.4 "if the averages are small")
+  double defectMinM = 0.01;             // P_noise: a point this close to the plane is never a defect
   int textureLevels = 1;                // pyramid levels of the texture grey image
   static const ParamTable<MultiCamFeatureParams>& table();
   void validate(const std::string& prefix = "multicam.features") const;
