@@ -90,6 +90,7 @@ MultiCamView multiCamView(const Frame& frame) {
   } else {
     throw Error(v.pmdSource, "no modulation frequency and no decoded distance to use");
   }
+  v.calibrationSource = calib->source;
   v.mount.heightM = calibValue(*calib, "mount.height_m", 0.0);
   v.mount.pitchDeg = calibValue(*calib, "mount.pitch_deg", 0.0);
   if (cam->truth) v.vegetationTruth = vegetationTruthOf(*cam->truth);
@@ -172,6 +173,9 @@ MultiCamRegions multiCamRegions(const MultiCamView& view, const MultiCamFeatureP
   auto t0 = std::chrono::steady_clock::now();
   MultiCamRegions r;
   const calibration::MultiCamIntrinsics& in = view.intrinsics;
+  if (!(view.mount.heightM > 0))
+    throw Error(view.calibrationSource.empty() ? view.id : view.calibrationSource,
+                "no MultiCam mount (mount.height_m / pitch_deg): the 3D points need the mounting height and pitch");
   r.validity = calibration::pmdValidity(view.samples.data(), view.amplitude, view.distance, p.validity, view.pmdSource);
   if (p.geometry == MultiCamGeometry::FlatGround)
     r.points = calibration::reconstructFlatGround(view.distance, r.validity.valid, view.reference, in, view.mount,

@@ -97,6 +97,15 @@ TEST_F(MultiCamCli, BadInputGivesOneErrorLineNamingTheFileAndNoOutput) {
       << r.err;
   EXPECT_FALSE(fs::exists(path("missing/0000_mask.png")));
   fs::rename(path("reference.tiff"), path("run/multicam_ground_reference.tiff"));
+  // A calibration without the mount (height / pitch) the 3D points need.
+  const std::string calib = path("run/multicam_calib.yaml");
+  const std::string calibText = readText(calib);
+  std::ofstream(calib) << calibText.substr(0, calibText.find("mount:"));
+  r = detect("mount");
+  EXPECT_EQ(r.code, 1);
+  ASSERT_EQ(r.errorLines().size(), 1u) << r.err;
+  EXPECT_NE(r.errorLines()[0].find("multicam_calib.yaml: no MultiCam mount"), std::string::npos) << r.err;
+  std::ofstream(calib) << calibText;
   // PMD samples of the wrong size.
   cv::imwrite(path("run/multicam_0000_pmd_a1.tiff"), cv::Mat(24, 32, CV_32F, cv::Scalar(100)));
   r = detect("size");

@@ -65,6 +65,7 @@ struct MultiCamView {
   calibration::FlatGroundReference reference;   // range empty = none
   cv::Mat vegetationTruth;                      // CV_8UC1 colour size, empty = none
   std::string pmdSource;                        // file of A1 (errors name it)
+  std::string calibrationSource;                // multicam_calib.yaml (errors about the mount name it)
 };
 MultiCamView multiCamView(const Frame& frame);
 
