@@ -68,5 +68,7 @@ void registerPassableCommand(CLI::App& app, Context& ctx);  // `sylva passable` 
 void registerBenchPassableCommand(CLI::App& app, Context& ctx);
 void registerTrainFusionCommand(CLI::App& app, Context& ctx);  // `sylva train fusion` (issue 14)
 void registerBenchFusionCommand(CLI::App& app, Context& ctx);  // `sylva bench fusion`
+void registerTrainMultiCamCommand(CLI::App& app, Context& ctx);  // `sylva train multicam` (issue 16)
+void registerBenchMultiCamCommand(CLI::App& app, Context& ctx);  // `sylva bench multicam`
 
 }  // namespace sylva::cli

@@ -11,9 +11,11 @@
 #include "sylva/core/text.hpp"
 #include "sylva/io/atomic_write.hpp"
 #include "sylva/io/dataset.hpp"
+#include "sylva/io/file_set.hpp"
 #include "interrupt.hpp"
 #include "fusion_support.hpp"
 #include "output_folder.hpp"
+#include "multicam_support.hpp"
 #include "vegetation_run.hpp"
 
 namespace sylva::cli {
@@ -77,6 +79,19 @@ void writeEvalReport(nlohmann::json report, const std::filesystem::path& path, s
                       path.string() + " is marked interrupted");
 }
 
+// The method `sylva detect` recorded in PRED/report.json ("multicam", "fusion", ...): a sim: dataset
+// holds both MultiCam and camera + lidar frames, and the predictions say which were detected.
+bool predictionsOfMethod(const std::filesystem::path& pred, const std::string& method) {
+  const std::filesystem::path report = pred / "report.json";
+  if (!std::filesystem::is_regular_file(report)) return false;
+  try {
+    const nlohmann::json j = io::readJsonFile(report);
+    return j.contains("parameters") && j["parameters"].value("method", "") == method;
+  } catch (const Error&) {
+    return false;
+  }
+}
+
 void runPredEval(const EvalOptions& o, eval::Protocol protocol, Context& ctx) {
   if (o.spreading.given())
     throw Error(o.spreading.paramsOpt->count() ? "--params" : "--set", "only applies with --methods spreading");
@@ -84,18 +99,31 @@ void runPredEval(const EvalOptions& o, eval::Protocol protocol, Context& ctx) {
     throw Error(o.pred, "--pred takes the folder holding <id>_mask.png (the --out of sylva detect), not a file");
   if (!std::filesystem::is_directory(o.pred))
     throw Error(o.pred, "prediction folder not found (--pred takes the --out folder of sylva detect)");
-  if (isCameraLidarSpec(o.dataset)) {
+  std::size_t itemCount = 0;
+  std::filesystem::path out;
+  EvalOutcome res;
+  if (o.dataset.rfind("sim:", 0) == 0 && predictionsOfMethod(o.pred, "multicam")) {
+    // MultiCam frames of the simulator: masks are scored in the MultiCam colour image.
+    if (protocol != eval::Protocol::Pixel) throw Error("--protocol", "sim: datasets are scored per pixel only");
+    const io::FrameDataset fds = io::openFrameDataset(o.dataset);
+    out = evalReportPath(o, o.pred);
+    res = evaluateMultiCamPredictions(fds, o.pred, ctx, out.parent_path());
+    itemCount = multiCamItems(fds).size();
+  } else if (isCameraLidarSpec(o.dataset)) {
+    // Camera + lidar frames (detect --method fusion): scored inside <id>_known.png.
     if (protocol != eval::Protocol::Pixel) throw Error("--protocol", "camera + lidar frames are scored per pixel");
     return evaluateFramePredictions(o.dataset, o.pred, evalReportPath(o, o.pred), ctx);
+  } else {
+    const io::Dataset ds = io::openDataset(o.dataset);
+    out = evalReportPath(o, o.pred);
+    res = evaluatePredictions(ds, o.pred, ctx, protocol, o.superpixels, out.parent_path());
+    itemCount = ds.items.size();
   }
-  const io::Dataset ds = io::openDataset(o.dataset);
-  const std::filesystem::path out = evalReportPath(o, o.pred);
-  const EvalOutcome res = evaluatePredictions(ds, o.pred, ctx, protocol, o.superpixels, out.parent_path());
   writeEvalReport(res.json, out, res.report.items().size());
   std::printf("%s", res.report.formatTable(!o.summaryOnly).c_str());
   if (protocol == eval::Protocol::Superpixel)
     std::printf("(counts are superpixels)\n");
-  std::printf("sylva eval: %zu of %zu item(s) evaluated", res.report.items().size(), ds.items.size());
+  std::printf("sylva eval: %zu of %zu item(s) evaluated", res.report.items().size(), itemCount);
   if (res.failed) std::printf(" (%zu failed)", res.failed);
   if (res.report.items().empty())
     std::printf(", nothing written\n");
@@ -179,8 +207,9 @@ void registerEvalCommand(CLI::App& app, Context& ctx) {
       "vegetation", "Score vegetation masks against truth (pixel IoU, precision, recall, F1, accuracy, TNR), "
                     "or run several methods side by side and print the Table 6.1 confusion per lighting group");
   auto opts = std::make_shared<EvalOptions>();
-  veg->add_option("--dataset", opts->dataset, "Dataset spec with truth: cwfid:DIR, csv:FILE, synthetic:DIR; camera + lidar frames sim:DIR, rellis:DIR "
-                  "(masks of detect --method fusion, scored inside <id>_known.png)")
+  veg->add_option("--dataset", opts->dataset, "Dataset spec with truth: cwfid:DIR, csv:FILE, synthetic:DIR; frames sim:DIR, rellis:DIR "
+                  "(masks of detect --method fusion, scored inside <id>_known.png; of --method multicam, scored in the "
+                  "MultiCam colour image)")
       ->required();
   veg->add_option("-p,--pred", opts->pred, "Folder holding <id>_mask.png for every item (sylva detect's --out)");
   veg->add_option("--methods", opts->methods,

@@ -61,6 +61,8 @@ int main(int argc, char** argv) {
   sylva::cli::registerBenchPassableCommand(app, ctx);
   sylva::cli::registerTrainFusionCommand(app, ctx);
   sylva::cli::registerBenchFusionCommand(app, ctx);
+  sylva::cli::registerTrainMultiCamCommand(app, ctx);
+  sylva::cli::registerBenchMultiCamCommand(app, ctx);
   app.require_subcommand(1);
   // Set after registration: subcommands copy their parent's footer when they are created.
   app.footer(
