@@ -23,7 +23,7 @@ struct DetectOptions {
   double tau = vegetation::IndexDetectorParams{}.tau;
   double eta = vegetation::IndexDetectorParams{}.eta;
   std::string dataset;
-  std::string model;  // --method fusion
+  std::string model;  // --method fusion / multicam
   std::string split = "all";
   CLI::Option* modelOpt = nullptr;
   CLI::Option* splitOpt = nullptr;
@@ -40,7 +40,6 @@ struct DetectOptions {
   CLI::Option* etaOpt = nullptr;
   std::vector<CLI::Option*> indexOnly;  // --index, --threshold, --seed-rule, --tau, --eta
   SpreadingOptions spreading;
-  std::string model;            // --method multicam
   std::string groundReference;  // --method multicam
 };
 
