@@ -111,7 +111,7 @@ void registerBenchMultiCamCommand(CLI::App& app, Context&) {
   cmd->add_option("--repeat", o->repeat, "Timed repetitions per frame")->capture_default_str();
   cmd->add_option("--threads", o->threads, "Threads (0 = all cores)")->capture_default_str();
   cmd->add_flag("--json", o->json, "Print one JSON object");
-  cmd->footer("Example:\n  sylva bench multicam --dataset sim:mc-test --model mc.json --repeat 3 --threads 2 --json");
+  cmd->footer("Example (after those of sylva train multicam --help):\n  sylva bench multicam --dataset sim:mc-train --model mc.json --repeat 3 --threads 2 --json");
   cmd->callback([o]() { runBenchMultiCam(*o); });
 }
 

@@ -84,8 +84,8 @@ void registerBenchPassableCommand(CLI::App& app, Context& ctx) {
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->footer(
       "Example:\n"
-      "  sylva synth scene --preset corn-field --sensors camera --frames 40 --wind 20 --out blow\n"
-      "  sylva bench passable --frames blow --threads 2 --repeat 5 --json");
+      "  sylva synth scene --preset corn-field --sensors camera --frames 40 --wind 20 --size 320x240 --out blow-corn\n"
+      "  sylva bench passable --frames blow-corn --threads 2 --repeat 5 --json");
   cmd->callback([o, &ctx]() { runBenchPassable(*o, ctx); });
 }
 

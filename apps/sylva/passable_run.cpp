@@ -91,8 +91,8 @@ void addPassableRunOptions(CLI::App& cmd, PassableRunOptions& o) {
 std::string passableFooter() {
   return "Parameters (--set passability.KEY=VALUE):\n" + PassabilityParams::table().helpText("passability") +
          "\nExamples:\n"
-         "  sylva synth scene --preset corn-field --sensors camera --frames 40 --wind 20 --size 320x240 --out blow\n"
-         "  sylva passable --frames blow --out blow-passable\n"
+         "  sylva synth scene --preset corn-field --sensors camera --frames 40 --wind 20 --size 320x240 --out blow-corn\n"
+         "  sylva passable --frames blow-corn --out blow-passable\n"
          "  sylva passable --frames ../shared/data/wallflower-waving-trees --before 20 --after 20 --blow-start 100 "
          "--out wallflower-passable";
 }

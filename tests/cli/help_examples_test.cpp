@@ -67,7 +67,8 @@ TEST_F(HelpExamples, EveryHelpExampleRunsAsWritten) {
       "", "synth", "synth scene", "train fusion", "dataset info", "relight", "index", "detect", "detect vegetation", "eval vegetation", "segment", "features",
       "features color", "features texture", "train spreading", "train structure", "train", "classify cloud",
       "classify", "eval cloud", "eval", "bench", "bench segment", "bench texture", "bench features",
-      "bench spreading", "bench structure", "project", "map", "depth", "depth correct", "eval depth", "bench depth", "bench fusion", "report"};
+      "bench spreading", "bench structure", "project", "map", "depth", "depth correct", "eval depth", "bench depth",
+      "bench fusion", "train multicam", "bench multicam", "passable", "bench passable", "report"};
   std::set<std::string> done;
   std::size_t ran = 0;
   for (const std::string& command : commands) {
