@@ -56,7 +56,11 @@ LabelGrouping readModelGrouping(const nlohmann::json& document, const std::strin
 void checkCloudModelDocument(const nlohmann::json& j, const std::string& method, const std::string& subject) {
   if (!j.is_object() || j.value("format", std::string()) != kCloudModelFormat)
     throw Error(subject, std::string("not a sylva cloud model (\"format\" must be \"") + kCloudModelFormat + "\")");
-  if (j.value("version", 0) != 1) throw Error(subject, "unsupported model version");
+  if (!j.contains("version") || !j["version"].is_number_integer())
+    throw Error(subject, "model has no integer \"version\"");
+  if (const int v = j["version"].get<int>(); v != 1)
+    throw Error(subject, "model format version " + std::to_string(v) + ", but this sylva reads version 1" +
+                             (v > 1 ? " (written by a newer sylva: upgrade, or retrain with this one)" : ""));
   const std::string m = j.value("method", std::string());
   if (!method.empty() && m != method)
     throw Error(subject, "model method is '" + m + "', expected '" + method + "'");

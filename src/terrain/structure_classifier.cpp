@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 
 #include <nlohmann/json.hpp>
 
@@ -382,7 +383,9 @@ StructureClassifier StructureClassifier::fromModelFiles(const nlohmann::json& j,
   sc.tuning_ = tuning;
   const std::string learnerModel = readCompanion(classifierFile);
   const std::string learnerSidecar = readCompanion(classifierFile + ".json");
-  sc.model_ = ml::loadClassifierFromBytes(learnerSidecar, learnerModel, classifierFile);
+  // Errors about the companion name it beside the document (the subject's folder), as the user sees it.
+  const std::string companionSubject = (std::filesystem::path(subject).parent_path() / classifierFile).string();
+  sc.model_ = ml::loadClassifierFromBytes(learnerSidecar, learnerModel, companionSubject);
   if (sc.model_->featureNames() != names)
     throw Error(subject, "the classifier file's features differ from the model's");
   if (sc.model_->classCount() != static_cast<int>(sc.grouping_.classes.size()))

@@ -70,6 +70,43 @@ TEST_F(ShippedModels, ManifestsDescribeTheirFilesAndNamesResolve) {
   EXPECT_NE(r.err.find("oakland-structure"), std::string::npos) << r.err;
 }
 
+TEST_F(ShippedModels, ATamperedOrNewerModelIsRefusedNamingTheFile) {
+  const auto copyModel = [this](const std::string& to) {
+    fs::create_directories(dir() / to);
+    for (const char* f : {"model.json", "model.json.classifier", "model.json.classifier.json"})
+      fs::copy_file(kModels / "oakland-structure" / f, dir() / to / f);
+    return dir() / to;
+  };
+  const float pts[8] = {1, 1, 0, 0, 2, 2, 0, 0};
+  std::ofstream(path("two.bin"), std::ios::binary).write(reinterpret_cast<const char*>(pts), sizeof pts);
+  const auto refusal = [this](const fs::path& model, const std::string& out) {
+    const CliResult r = run({"classify", "cloud", "--method", "structure", "--model", model.string(), "--input",
+                             path("two.bin"), "--out", path(out)});
+    EXPECT_NE(r.code, 0);
+    EXPECT_EQ(r.errorLines().size(), 1u) << r.err;
+    return r.errorLines().empty() ? std::string() : r.errorLines()[0];
+  };
+  // A model from a newer sylva: the document's version says so.
+  const fs::path newer = copyModel("newer");
+  nlohmann::json doc = readJson(newer / "model.json");
+  doc["version"] = 99;
+  std::ofstream(newer / "model.json") << doc.dump(2);
+  const std::string v = refusal(newer, "o1");
+  EXPECT_EQ(v.rfind("sylva: error: " + (newer / "model.json").string() + ": ", 0), 0u) << v;
+  EXPECT_NE(v.find("version 99"), std::string::npos) << v;
+  // One changed byte in the forest: the sidecar's checksum catches it, naming the forest file.
+  const fs::path tampered = copyModel("tampered");
+  std::string bytes = readText(tampered / "model.json.classifier");
+  const std::size_t at = bytes.find("value: ") + 7;
+  bytes[at] = bytes[at] == '9' ? '8' : '9';
+  std::ofstream(tampered / "model.json.classifier", std::ios::binary) << bytes;
+  const std::string t = refusal(tampered, "o2");
+  EXPECT_EQ(t.rfind("sylva: error: " + (tampered / "model.json.classifier").string() + ": ", 0), 0u) << t;
+  EXPECT_NE(t.find("checksum"), std::string::npos) << t;
+  EXPECT_FALSE(fs::exists(dir() / "o1" / "two.label"));
+  EXPECT_FALSE(fs::exists(dir() / "o2" / "two.label"));
+}
+
 TEST_F(ShippedModels, ClassifyWithoutTrainingGivesTheHeldOutNumbers) {
   for (const std::string& name : kNames) {
     SCOPED_TRACE(name);
