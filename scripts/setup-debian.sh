@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev libtbb-dev
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev
   libsvm-dev libnanoflann-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
   chromium
 )

@@ -34,3 +34,7 @@ endforeach()
 add_test(NAME package.consumer_builds_against_install
   COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/package/check_install.sh" "${PROJECT_BINARY_DIR}"
           "${CMAKE_CURRENT_SOURCE_DIR}/package/consumer")
+
+# The hostile-input tests write real deflate streams (PNG decompression bombs).
+find_package(ZLIB REQUIRED)
+target_link_libraries(sylva_cli_tests PRIVATE ZLIB::ZLIB)

@@ -267,10 +267,17 @@ void runMap(const MapOptions& o, Context& ctx) {
   const mapping::PointClasses pc = o.labels.empty() ? mapping::PointClasses{} : readPointClasses(o, cloud.size());
   const double readMs = millisecondsSince(t0);
   const mapping::TerrainMap tm = mapping::buildTerrainMap(cloud, pc, s.geometry, s.terrain);
-  if (tm.pointsInMap == 0)
+  if (tm.pointsInMap == 0) {
+    std::size_t finite = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      finite += std::isfinite(cloud.x[i]) && std::isfinite(cloud.y[i]) && std::isfinite(cloud.z[i]);
+    if (finite == 0)
+      throw Error(o.cloud, "none of the " + std::to_string(cloud.size()) +
+                               " points has finite x, y, z (NaN or Inf everywhere): nothing to map");
     throw Error(o.cloud, "no point of the " + std::to_string(cloud.size()) + "-point cloud lies inside the " +
                              std::to_string(s.geometry.lengthX) + " x " + std::to_string(s.geometry.lengthY) +
                              " m map (check --centre and --length)");
+  }
   const auto t1 = std::chrono::steady_clock::now();
   const mapping::OccupancyGrid occ = mapping::toOccupancyGrid(tm.map, s.occupancy);
   const double occupancyMs = millisecondsSince(t1);

@@ -138,93 +138,6 @@ std::string knownList() {
   return known;
 }
 
-// CRC-32 (ISO 3309, as PNG uses), slicing-by-8: about 1 GB/s, i.e. ~1.5 ms for a CWFID frame,
-// small next to decoding it.
-struct Crc32Tables {
-  std::uint32_t t[8][256];
-  constexpr Crc32Tables() : t{} {
-    for (std::uint32_t i = 0; i < 256; ++i) {
-      std::uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[0][i] = c;
-    }
-    for (std::uint32_t i = 0; i < 256; ++i)
-      for (int s = 1; s < 8; ++s) t[s][i] = (t[s - 1][i] >> 8) ^ t[0][t[s - 1][i] & 0xffu];
-  }
-};
-constexpr Crc32Tables kCrc;
-
-std::uint32_t crc32(const unsigned char* p, size_t n) {
-  std::uint32_t c = 0xffffffffu;
-  while (n >= 8) {
-    const std::uint32_t lo = c ^ (std::uint32_t{p[0]} | std::uint32_t{p[1]} << 8 |
-                                  std::uint32_t{p[2]} << 16 | std::uint32_t{p[3]} << 24);
-    c = kCrc.t[7][lo & 0xffu] ^ kCrc.t[6][(lo >> 8) & 0xffu] ^ kCrc.t[5][(lo >> 16) & 0xffu] ^
-        kCrc.t[4][lo >> 24] ^ kCrc.t[3][p[4]] ^ kCrc.t[2][p[5]] ^ kCrc.t[1][p[6]] ^ kCrc.t[0][p[7]];
-    p += 8;
-    n -= 8;
-  }
-  while (n--) c = kCrc.t[0][(c ^ *p++) & 0xffu] ^ (c >> 8);
-  return c ^ 0xffffffffu;
-}
-
-std::uint32_t bigEndian32(const unsigned char* p) {
-  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) |
-         std::uint32_t{p[3]};
-}
-
-// libpng reports a truncated stream only as a warning through OpenCV and may hand back a partly
-// decoded (grey-filled) image, and on damaged data it prints its own messages to stderr. So a
-// PNG's chunk structure is checked before decoding: every chunk must fit in the file, carry a
-// correct CRC, start with IHDR and the stream must reach IEND after some IDAT. O(file size).
-void checkPngStructure(const std::vector<unsigned char>& bytes, const std::string& subject) {
-  const size_t fileSize = bytes.size();
-  size_t pos = 8;  // after the signature
-  bool first = true;
-  bool sawData = false;
-  while (true) {
-    if (pos + 12 > fileSize)
-      throw Error(subject, "truncated PNG: file ends at byte " + std::to_string(fileSize) +
-                               " before the IEND chunk");
-    const unsigned char* header = bytes.data() + pos;
-    const std::uint32_t length = bigEndian32(header);
-    std::string type(reinterpret_cast<const char*>(header + 4), 4);
-    for (char& c : type)
-      if (!std::isalpha(static_cast<unsigned char>(c))) c = '?';  // keep messages printable
-    if (length > 0x7fffffffu)
-      throw Error(subject, "corrupt PNG: chunk length out of range at byte " + std::to_string(pos));
-    if (first && type != "IHDR") throw Error(subject, "corrupt PNG: first chunk is not IHDR");
-    if (length + 12 > fileSize - pos)
-      throw Error(subject, "truncated PNG: chunk '" + type + "' at byte " + std::to_string(pos) +
-                               " needs " + std::to_string(length + 12) + " bytes, file has " +
-                               std::to_string(fileSize - pos) + " left");
-    if (crc32(header + 4, length + 4) != bigEndian32(header + 8 + length))
-      throw Error(subject, "corrupt PNG: CRC mismatch in chunk '" + type + "' at byte " +
-                               std::to_string(pos));
-    if (type == "IDAT") sawData = true;
-    if (type == "IEND") {
-      if (!sawData) throw Error(subject, "corrupt PNG: no image data (IDAT) before IEND");
-      return;
-    }
-    first = false;
-    pos += 12 + length;
-  }
-}
-
-// Larger files are refused rather than read whole into memory (a wrong path such as a disk image
-// must not exhaust memory); 1 GiB is far above any camera frame.
-constexpr std::uintmax_t kMaxPngBytes = std::uintmax_t{1} << 30;
-
-std::vector<unsigned char> readAll(const fs::path& path, std::uintmax_t size,
-                                   const std::string& subject) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(subject, std::string("cannot open: ") + std::strerror(errno));
-  std::vector<unsigned char> bytes(static_cast<size_t>(size));
-  if (!in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size)))
-    throw Error(subject, "cannot read file (it changed size while being read?)");
-  return bytes;
-}
-
 }  // namespace
 
 const BandLayout& findLayout(std::string_view name) {
@@ -250,44 +163,6 @@ void registerLayout(BandLayout layout) {
   registry().push_back(std::move(layout));
 }
 
-cv::Mat readImageFile(const fs::path& path) {
-  const std::string subject = path.string();
-  std::error_code ec;
-  const fs::file_status st = fs::status(path, ec);
-  if (!fs::exists(st)) throw Error(subject, "file not found");
-  if (fs::is_directory(st)) throw Error(subject, "is a folder, not an image file");
-  if (!fs::is_regular_file(st)) throw Error(subject, "not a regular file");
-  const std::uintmax_t size = fs::file_size(path, ec);
-  if (ec) throw Error(subject, "cannot read file size: " + ec.message());
-  if (size == 0) throw Error(subject, "file is empty");
-
-  static constexpr std::array<unsigned char, 8> kPngSignature = {0x89, 'P', 'N', 'G',
-                                                                  '\r', '\n', 0x1a, '\n'};
-  std::array<unsigned char, 8> signature{};
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw Error(subject, std::string("cannot open: ") + std::strerror(errno));
-    if (size >= 8) in.read(reinterpret_cast<char*>(signature.data()), 8);
-  }
-
-  cv::Mat image;
-  try {
-    if (signature == kPngSignature) {
-      if (size > kMaxPngBytes)
-        throw Error(subject, "PNG file of " + std::to_string(size) + " bytes exceeds the 1 GiB limit");
-      const std::vector<unsigned char> bytes = readAll(path, size, subject);
-      checkPngStructure(bytes, subject);
-      image = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
-    } else {
-      image = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-    }
-  } catch (const cv::Exception& e) {
-    throw Error(subject, "cannot decode image: " + e.err);
-  }
-  if (image.empty())
-    throw Error(subject, "cannot decode image (corrupt, truncated or not an image format OpenCV reads)");
-  return image;
-}
 
 namespace {
 
