@@ -22,6 +22,7 @@ from ._sylva import (  # noqa: F401  (re-exported API)
     read_image,
     read_labels,
     superpixels,
+    synth_scene,
 )
 
 __all__ = [
@@ -38,4 +39,5 @@ __all__ = [
     "read_image",
     "read_labels",
     "superpixels",
+    "synth_scene",
 ]

@@ -57,3 +57,10 @@ class CloudClassifier:
     def classify(self, points: npt.ArrayLike) -> npt.NDArray[np.int32]: ...
 
 StructureClassifier = CloudClassifier
+
+def synth_scene(
+    preset: str = "forest-trail",
+    seed: int = 1,
+    sensors: str = "camera,lidar",
+    size: Sequence[int] = (640, 480),
+) -> dict[str, Any]: ...

@@ -152,3 +152,36 @@ def test_a_shipped_model_by_name_classifies_like_the_cli(tmp_path):
     cli[cli == 65535] = -1
     assert np.array_equal(labels, cli)
     assert (labels == -1).sum() == 53364  # the scan's "no return" points
+
+
+def test_synth_scene_equals_the_cli_and_its_calibration_projects_points_onto_their_class(tmp_path):
+    scene = sylva.synth_scene("corn-field", seed=5, size=(160, 120))
+    run_cli("synth", "scene", "--preset", "corn-field", "--seed", "5", "--size", "160x120",
+            "--out", tmp_path / "cli", "-q")
+    cli = tmp_path / "cli"
+    assert np.array_equal(scene["vegetation"], sylva.imread(cli / "camera_0000_truth.png"))
+    assert np.array_equal(scene["image"].band("red"), sylva.imread(cli / "camera_0000_rgb.png")[..., 2])
+    assert np.array_equal(scene["points"], sylva.read_cloud(cli / "lidar_0000.bin"))
+    assert np.array_equal(scene["point_classes"], sylva.read_labels(cli / "lidar_0000.label") & 0xFFFF)
+    # Points seen by the camera land on pixels of their own class (the rig is right, and the
+    # camera and lidar see the same scene); occlusion edges and depth-buffer ties make a few miss.
+    xyz1 = np.c_[scene["points"][:, :3], np.ones(len(scene["points"]))]
+    cam = (scene["lidar_to_camera"] @ xyz1.T)[:3]
+    ahead = cam[2] > 0.5
+    uvw = scene["camera_matrix"] @ cam[:, ahead]
+    u, v = np.floor(uvw[0] / uvw[2]).astype(int), np.floor(uvw[1] / uvw[2]).astype(int)
+    inside = (u >= 0) & (u < 160) & (v >= 0) & (v < 120)
+    assert inside.sum() > 500
+    agree = scene["classes"][v[inside], u[inside]] == scene["point_classes"][ahead][inside]
+    assert agree.mean() > 0.8, agree.mean()
+    assert scene["class_names"][4] == "grass"
+
+
+def test_synth_scene_with_one_sensor_and_its_errors():
+    lidar_only = sylva.synth_scene("campus", seed=2, sensors="lidar", size=(64, 48))
+    assert "image" not in lidar_only and "camera_matrix" not in lidar_only
+    assert lidar_only["points"].shape[1] == 4 and len(lidar_only["points"]) == len(lidar_only["point_classes"])
+    with pytest.raises(sylva.Error, match="no-such-preset"):
+        sylva.synth_scene("no-such-preset")
+    with pytest.raises(sylva.Error, match="size"):
+        sylva.synth_scene(size=(0, 10))
