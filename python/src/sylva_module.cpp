@@ -33,6 +33,7 @@
 #include "sylva/vegetation/detector.hpp"
 #include "sylva/version.hpp"
 #include "conversions.hpp"
+#include "fusion_bindings.hpp"
 #include "simulator_bindings.hpp"
 
 namespace py = pybind11;
@@ -214,4 +215,5 @@ PYBIND11_MODULE(_sylva, m) {
   m.attr("StructureClassifier") = m.attr("CloudClassifier");
 
   bindSimulator(m);
+  bindFusion(m);
 }

@@ -64,3 +64,15 @@ def synth_scene(
     sensors: str = "camera,lidar",
     size: Sequence[int] = (640, 480),
 ) -> dict[str, Any]: ...
+
+class FusionClassifier:
+    @staticmethod
+    def load(path: _Path) -> "FusionClassifier": ...
+    def classify(
+        self,
+        image: MultispectralImage,
+        points: npt.ArrayLike,
+        camera_matrix: npt.ArrayLike,
+        lidar_to_camera: npt.ArrayLike,
+        distortion: npt.ArrayLike | None = None,
+    ) -> dict[str, Any]: ...

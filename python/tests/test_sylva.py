@@ -185,3 +185,20 @@ def test_synth_scene_with_one_sensor_and_its_errors():
         sylva.synth_scene("no-such-preset")
     with pytest.raises(sylva.Error, match="size"):
         sylva.synth_scene(size=(0, 10))
+
+
+def test_fusion_classifier_on_arrays_matches_the_cli(tmp_path):
+    sims = tmp_path / "sims"
+    run_cli("synth", "scene", "--preset", "corn-field", "--seed", "21", "--size", "160x120",
+            "--out", sims / "corn-field_21", "-q")
+    run_cli("train", "fusion", "--dataset", f"sim:{sims}", "--split", "all", "--out", tmp_path / "m.json", "-q")
+    run_cli("detect", "vegetation", "--method", "fusion", "--model", tmp_path / "m.json",
+            "--dataset", f"sim:{sims}", "--out", tmp_path / "cli", "-q")
+    scene = sylva.synth_scene("corn-field", seed=21, size=(160, 120))
+    model = sylva.FusionClassifier.load(tmp_path / "m.json")
+    result = model.classify(scene["image"], scene["points"], scene["camera_matrix"], scene["lidar_to_camera"])
+    cli_mask = tmp_path / "cli" / "corn-field_21" / "0000_mask.png"
+    assert np.array_equal(result["mask"], sylva.imread(cli_mask))
+    assert result["known"].any() and len(result["point_labels"]) == len(scene["points"])
+    with pytest.raises(sylva.Error, match="camera_matrix"):
+        model.classify(scene["image"], scene["points"], np.eye(2), scene["lidar_to_camera"])
