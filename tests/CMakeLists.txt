@@ -22,7 +22,11 @@ foreach(module IN LISTS SYLVA_TEST_MODULES)
   set(target sylva_${module}_tests)
   add_executable(${target} ${module_tests})
   target_link_libraries(${target} PRIVATE sylva::sylva sylva_test_support GTest::gtest GTest::gtest_main)
-  add_dependencies(${target} sylva_cli)
+  # Tests run the CLI binary; the concurrency tests use the library alone (the TSan pass builds
+  # only them).
+  if(NOT module STREQUAL "concurrency")
+    add_dependencies(${target} sylva_cli)
+  endif()
   sylva_set_warnings(${target})
   gtest_discover_tests(${target}
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}"
