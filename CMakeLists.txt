@@ -17,6 +17,7 @@ option(SYLVA_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SYLVA_BUILD_TOOLS "Build the developer tools (tools/*.cpp)" ON)
 option(SYLVA_BUILD_EXAMPLES "Build the example programs (examples/*.cpp)" ON)
 option(SYLVA_BUILD_PYTHON "Build the Python module when pybind11, numpy and python3-dev are installed" ON)
+option(SYLVA_FUZZ "Build the libFuzzer targets of fuzz/ (needs -DCMAKE_CXX_COMPILER=clang++; scripts/fuzz.sh)" OFF)
 # Unity build: compile the .cpp files of each target in batches, so the heavy headers (OpenCV, PCL,
 # Eigen, GoogleTest, nlohmann-json) are parsed once per batch instead of once per file. CI turns it
 # on; it is off by default because an incremental rebuild after one edit recompiles a whole batch.
@@ -116,6 +117,10 @@ if(SYLVA_BUILD_BENCH)
 endif()
 if(SYLVA_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+
+if(SYLVA_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # ---- the Python module (python/): not under the sanitizers, whose runtime a stock python3 lacks ----

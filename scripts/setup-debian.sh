@@ -12,6 +12,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev zlib1g-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
   chromium
+  clang
 )
 
 missing=()

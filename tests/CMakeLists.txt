@@ -28,7 +28,14 @@ foreach(module IN LISTS SYLVA_TEST_MODULES)
     add_dependencies(${target} sylva_cli)
   endif()
   sylva_set_warnings(${target})
+  # Under ThreadSanitizer the binary may need the test launcher below to start at all, so it is
+  # listed when ctest runs rather than right after linking.
+  set(discovery_mode POST_BUILD)
+  if(SYLVA_SANITIZE_THREAD)
+    set(discovery_mode PRE_TEST)
+  endif()
   gtest_discover_tests(${target}
+    DISCOVERY_MODE ${discovery_mode}
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}"
     PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]"
     DISCOVERY_TIMEOUT 60)

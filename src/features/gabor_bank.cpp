@@ -25,8 +25,11 @@ using detail::kTileRows;
 
 
 // Hot loops. target_clones gives an AVX2+FMA build next to the baseline one, chosen at load time;
-// each clone is deterministic on its own, and the thread count never changes which runs.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__)
+// each clone is deterministic on its own, and the thread count never changes which runs. Not under
+// the sanitizers: the clone's resolver runs during relocation, before their runtime is set up,
+// and its instrumented code crashes there (ThreadSanitizer: segfault before main).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_ADDRESS__) && \
+    !defined(__SANITIZE_THREAD__)
 #define SYLVA_SIMD_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
 #else
 #define SYLVA_SIMD_CLONES

@@ -156,8 +156,14 @@ void ForestClassifier::restore(const json& j, const std::string& bytes, const st
       throw Error(subject, "forest model expects " + std::to_string(impl->trees->getVarCount()) +
                                " features, the sidecar " + std::to_string(dims()));
     impl->flat = FlatForest::fromRTrees(*impl->trees, classCount(), dims(), subject);
+  } catch (const Error&) {
+    throw;
   } catch (const cv::Exception& e) {
     throw Error(subject, std::string("malformed forest model: ") + e.err);
+  } catch (const std::exception& e) {
+    // OpenCV's YAML parser lets standard exceptions through on some damaged files (found by
+    // fuzz/model_fuzz.cpp: std::length_error from a mangled "%YAML" header).
+    throw Error(subject, std::string("malformed forest model: ") + e.what());
   }
   params_ = std::move(p);
   impl_ = std::move(impl);

@@ -35,6 +35,15 @@ namespace sylva::test {
 namespace {
 
 constexpr int kThreads = 4;
+// Inputs per test: ThreadSanitizer runs ~10x slower, and two inputs already give every thread a
+// different first input and order.
+#ifdef SYLVA_TSAN
+constexpr int kInputs = 2;
+constexpr int kSceneWidth = 160, kSceneHeight = 120;
+#else
+constexpr int kInputs = 3;
+constexpr int kSceneWidth = 240, kSceneHeight = 180;
+#endif
 
 // Runs `work(i)` for every input index sequentially, then from kThreads threads at once (thread t
 // starts at input t and walks all of them), and compares every concurrent result with the
@@ -72,10 +81,10 @@ bool sameMat(const cv::Mat& a, const cv::Mat& b) {
 std::vector<synth::Scene> scenes() {
   std::vector<synth::Scene> out;
   const synth::Lighting lightings[] = {synth::Lighting::Good, synth::Lighting::Shadow, synth::Lighting::Shining};
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < kInputs; ++i) {
     synth::SceneParams p;
-    p.width = 240;
-    p.height = 180;
+    p.width = kSceneWidth;
+    p.height = kSceneHeight;
     p.seed = static_cast<std::uint64_t>(101 + i);
     p.lighting = lightings[i];
     out.push_back(synth::generateScene(p));
@@ -148,7 +157,7 @@ TEST_F(ConcurrentUse, SuperpixelsAreTheSame) {
 
 TEST_F(ConcurrentUse, ShippedCloudModelsAndLalondeClassifyAlike) {
   std::vector<PointCloud> clouds;
-  for (unsigned s = 1; s <= 3; ++s) clouds.push_back(oaklandLikeCloud(s));
+  for (int s = 1; s <= kInputs; ++s) clouds.push_back(oaklandLikeCloud(static_cast<unsigned>(s)));
   std::vector<std::unique_ptr<terrain::CloudClassifier>> models;
   models.push_back(shippedModel("oakland-structure"));
   models.push_back(shippedModel("oakland-munoz"));

@@ -185,3 +185,30 @@ TEST_F(ModelFile, UntrainedSaveIsAnError) {
   EXPECT_THROW(test::saveClassifier(svm, dir_ / "x.svm"), Error);
   EXPECT_FALSE(fs::exists(dir_ / "x.svm"));
 }
+
+namespace {
+
+// Found by fuzz/model_fuzz.cpp: a forest model whose YAML makes OpenCV's parser throw
+// std::length_error (not a cv::Exception). It must be a clean "malformed forest model" error.
+TEST(ModelFileFuzzRegression, ForestYamlThatMakesOpenCvThrowAStandardException) {
+  std::ifstream in("tests/ml/data/fuzz_forest_length_error.yml", std::ios::binary);
+  ASSERT_TRUE(in) << "run from the source folder";
+  const std::string model{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  TrainingSet d = test::blobs({{0.f, 0.f}, {2.f, 0.f}, {0.f, 2.f}}, {30, 30, 30}, 0.5f, 2, 5);
+  ForestParams p;
+  p.trees = 3;
+  p.maxDepth = 3;
+  ForestClassifier forest(p);
+  forest.train(d);
+  auto side = nlohmann::json::parse(forest.toFiles("m.yml").sidecar);
+  side.erase("model_bytes");  // so the bytes reach the YAML parser
+  side.erase("model_fnv1a64");
+  try {
+    loadClassifierFromBytes(side.dump(), model, "regression");
+    ADD_FAILURE() << "the damaged forest model loaded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("malformed forest model"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
