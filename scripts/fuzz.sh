@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 seconds=${1:-30}
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(calibration disparity frame_dataset image manifest model point_cloud)
+[ ${#targets[@]} -gt 0 ] || targets=(calibration disparity frame_dataset image manifest model params point_cloud scene)
 
 compiler=$(command -v clang++ || command -v clang++-14 || true)
 [ -n "$compiler" ] || { echo "fuzz: clang++ not found (Debian: apt-get install clang)"; exit 1; }

@@ -186,13 +186,11 @@ SceneDescription loadSceneDescription(const std::filesystem::path& file) {
   return parseSceneDescription(ss.str(), file.string());
 }
 
-SceneDescription parseSceneDescription(std::string_view yamlText, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(std::string(yamlText));
-  } catch (const YAML::Exception& e) {
-    throw Error(source, "line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
+namespace {
+
+// The description in a parsed YAML tree; yaml-cpp conversions that still throw (a key that is
+// not a plain scalar, a name that is a mapping) are turned into errors by the caller.
+SceneDescription describeScene(const YAML::Node& root, const std::string& source) {
   const Reader r(source);
   SceneDescription d;
   if (!root || root.IsNull()) r.fail("(root)", "empty scene description");
@@ -286,6 +284,26 @@ SceneDescription parseSceneDescription(std::string_view yamlText, const std::str
     d.sun.sunAzimuthDeg = static_cast<float>(r.number(s, "azimuth", "sun", d.sun.sunAzimuthDeg, -360.0, 360.0));
   }
   return d;
+}
+
+}  // namespace
+
+SceneDescription parseSceneDescription(std::string_view yamlText, const std::string& source) {
+  const auto where = [](const YAML::Exception& e) {
+    return e.mark.is_null() ? std::string() : "line " + std::to_string(e.mark.line + 1) + ": ";
+  };
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(yamlText));
+  } catch (const YAML::Exception& e) {
+    throw Error(source, where(e) + e.msg);
+  }
+  try {
+    return describeScene(root, source);
+  } catch (const YAML::Exception& e) {
+    // Found by fuzz/scene_fuzz.cpp: e.g. a mapping used as a key escaped as YAML::BadConversion.
+    throw Error(source, where(e) + e.msg);
+  }
 }
 
 // ---- builder -------------------------------------------------------------------------------------

@@ -45,6 +45,10 @@ TEST(SimDescription, ParseErrorsNameFileAndField) {
   expectError("grass: {cover: 1.5}", "c.yaml", "grass.cover");
   expectError("trees: [1, 2", "d.yaml", "line");  // malformed YAML
   expectError("", "e.yaml", "empty");
+  // Found by fuzz/scene_fuzz.cpp: non-scalar keys and names used to escape as yaml-cpp exceptions.
+  expectError("? [a, b]\n: 1\n", "f.yaml", "bad conversion");
+  expectError("trees: {? {x: 1}: 2}", "f.yaml", "bad conversion");
+  expectError("name: {first: corn}", "f.yaml", "bad conversion");
   EXPECT_THROW(loadSceneDescription("/nonexistent/scene.yaml"), Error);
   EXPECT_THROW(presetYaml("moon"), Error);
 }
