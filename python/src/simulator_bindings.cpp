@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "conversions.hpp"
+#include "frame_bindings.hpp"
 #include "sylva/calibration/rig.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/core/frame.hpp"
@@ -49,19 +50,6 @@ class ScratchFolder {
   fs::path path_;
 };
 
-template <class T>
-py::array_t<T> vectorToArray(const std::vector<T>& v) {
-  py::array_t<T> out(static_cast<py::ssize_t>(v.size()));
-  std::copy(v.begin(), v.end(), out.mutable_data());
-  return out;
-}
-
-py::array_t<double> matrixToArray(const double* rowMajor, py::ssize_t rows, py::ssize_t cols) {
-  py::array_t<double> out({rows, cols});
-  std::copy(rowMajor, rowMajor + rows * cols, out.mutable_data());
-  return out;
-}
-
 py::dict synthScene(const std::string& preset, std::uint64_t seed, const std::string& sensors,
                     const std::vector<int>& size) {
   if (size.size() != 2 || size[0] <= 0 || size[1] <= 0)
@@ -84,40 +72,10 @@ py::dict synthScene(const std::string& preset, std::uint64_t seed, const std::st
     if (params.camera && params.lidar) calibration::attachRig(frame);
   }
 
-  py::dict out;
+  py::dict out = frameToDict(frame);
   out["preset"] = preset;
   out["seed"] = seed;
-  std::vector<std::string> classNames(256);
-  for (const auto& c : sim::simOntology().classes())
-    if (c.id >= 0 && c.id < 256) classNames[static_cast<std::size_t>(c.id)] = c.name;
-  while (!classNames.empty() && classNames.back().empty()) classNames.pop_back();
-  out["class_names"] = classNames;
-  if (const CameraImage* camera = frame.camera()) {
-    out["image"] = camera->image;
-    if (camera->truth) {
-      out["vegetation"] = matToArray(camera->truth->vegetation);
-      out["classes"] = matToArray(camera->truth->classes);
-      out["depth"] = matToArray(camera->truth->depth);
-    }
-  }
-  if (const LidarSweep* scan = frame.scan()) {
-    out["points"] = cloudToArray(scan->cloud);
-    std::vector<std::uint32_t> classes(scan->cloud.labels.size());
-    for (std::size_t i = 0; i < classes.size(); ++i) classes[i] = scan->cloud.labels[i] & 0xFFFFu;
-    out["point_classes"] = vectorToArray(classes);
-  }
-  if (frame.calibration.rig) {
-    const calibration::Rig& rig = *frame.calibration.rig;
-    const double k[9] = {rig.camera.fx, 0, rig.camera.cx, 0, rig.camera.fy, rig.camera.cy, 0, 0, 1};
-    out["camera_matrix"] = matrixToArray(k, 3, 3);
-    double t[16] = {0};
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) t[4 * r + c] = rig.lidarToCamera.R(r, c);
-      t[4 * r + 3] = rig.lidarToCamera.t(r);
-    }
-    t[15] = 1;
-    out["lidar_to_camera"] = matrixToArray(t, 4, 4);
-  }
+  out["class_names"] = classNamesById(sim::simOntology());
   return out;
 }
 

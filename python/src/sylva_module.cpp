@@ -33,6 +33,7 @@
 #include "sylva/vegetation/detector.hpp"
 #include "sylva/version.hpp"
 #include "conversions.hpp"
+#include "frame_bindings.hpp"
 #include "fusion_bindings.hpp"
 #include "simulator_bindings.hpp"
 
@@ -216,4 +217,5 @@ PYBIND11_MODULE(_sylva, m) {
 
   bindSimulator(m);
   bindFusion(m);
+  bindFrames(m);
 }

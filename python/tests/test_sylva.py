@@ -202,3 +202,37 @@ def test_fusion_classifier_on_arrays_matches_the_cli(tmp_path):
     assert result["known"].any() and len(result["point_labels"]) == len(scene["points"])
     with pytest.raises(sylva.Error, match="camera_matrix"):
         model.classify(scene["image"], scene["points"], np.eye(2), scene["lidar_to_camera"])
+
+
+def test_frame_dataset_gives_the_frames_synth_scene_gives(tmp_path):
+    run_cli("synth", "scene", "--preset", "campus", "--seed", "4", "--size", "96x72", "--frames", "2",
+            "--out", tmp_path / "run", "-q")
+    frames = sylva.FrameDataset(f"sim:{tmp_path / 'run'}")
+    assert len(frames) == 2 and frames.kind == "sim" and len(frames.ids) == 2
+    first, direct = frames[0], sylva.synth_scene("campus", seed=4, size=(96, 72))
+    for key in ("vegetation", "classes", "points", "point_classes", "camera_matrix", "lidar_to_camera"):
+        assert np.array_equal(first[key], direct[key]), key
+    assert frames[-1]["id"] == frames.ids[1]
+    with pytest.raises(IndexError):
+        frames[2]
+    with pytest.raises(sylva.Error, match="missing"):
+        sylva.FrameDataset(f"sim:{tmp_path / 'missing'}")
+
+
+SEMANTICKITTI = Path("../shared/data/semantickitti-mini")
+
+
+@pytest.mark.skipif(not SEMANTICKITTI.is_dir(), reason="../shared/data/semantickitti-mini is missing")
+def test_frame_dataset_reads_semantickitti_with_its_calibration():
+    frames = sylva.FrameDataset(f"semantickitti:{SEMANTICKITTI}")
+    f = frames[0]
+    assert f["points"].shape[1] == 4 and len(f["point_classes"]) == len(f["points"])
+    assert f["point_class_names"][70] == "vegetation"
+    # Points in front of the camera project into the image for a good share of the scan.
+    xyz1 = np.c_[f["points"][:, :3], np.ones(len(f["points"]))]
+    cam = (f["lidar_to_camera"] @ xyz1.T)[:3]
+    uvw = f["camera_matrix"] @ cam[:, cam[2] > 1]
+    rows, cols = f["image"].shape
+    u, v = uvw[0] / uvw[2], uvw[1] / uvw[2]
+    inside = (u >= 0) & (u < cols) & (v >= 0) & (v < rows)
+    assert inside.mean() > 0.3, inside.mean()
