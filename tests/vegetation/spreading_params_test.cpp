@@ -2,7 +2,9 @@
 // declared one, errors name the dotted path of nested fields, and the flat JSON form of the
 // parameter files reads back to the same document (and reads the nested form alike).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -113,6 +115,28 @@ TEST(SpreadingParamTable, ShippedParameterFilesRoundTrip) {
       EXPECT_EQ(written.at(key), value) << name << ": " << key;
     }
   }
+}
+
+}  // namespace
+}  // namespace sylva::vegetation
+
+namespace sylva::vegetation {
+namespace {
+
+// Parameter files from others (issue 21 part 5): a key this version does not know, e.g. from a
+// newer sylva or a typo, is refused naming the file and the field, not ignored.
+TEST(SpreadingParamFiles, AnUnknownKeyNamesTheFileAndTheField) {
+  const auto file = std::filesystem::temp_directory_path() / ("sylva_params_unknown_" + std::to_string(::getpid()) + ".json");
+  std::ofstream(file) << R"({"tauUp": 0.4, "seedSmoothing": 2})";
+  try {
+    loadSpreadingParams(file);
+    ADD_FAILURE() << "a file with an unknown key was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.subject(), file.string());
+    EXPECT_NE(e.problem().find("seedSmoothing"), std::string::npos) << e.what();
+    EXPECT_NE(e.problem().find("unknown"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(file);
 }
 
 }  // namespace
