@@ -16,6 +16,7 @@ option(SYLVA_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(SYLVA_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SYLVA_BUILD_TOOLS "Build the developer tools (tools/*.cpp)" ON)
 option(SYLVA_BUILD_EXAMPLES "Build the example programs (examples/*.cpp)" ON)
+option(SYLVA_BUILD_ROS "Build the ROS 1 adapter (ros/: sylva bag, map --bag, the sylva_ros node) when Debian's ROS 1 is installed" ON)
 option(SYLVA_BUILD_PYTHON "Build the Python module when pybind11, numpy and python3-dev are installed" ON)
 # Unity build: compile the .cpp files of each target in batches, so the heavy headers (OpenCV, PCL,
 # Eigen, GoogleTest, nlohmann-json) are parsed once per batch instead of once per file. CI turns it
@@ -64,11 +65,27 @@ target_include_directories(sylva SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 set_target_properties(sylva PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME sylva)
 sylva_set_warnings(sylva)
 
+# ---- the ROS 1 adapter (ros/): sets SYLVA_ROS1_FOUND, says in the configure output what it builds --
+add_subdirectory(ros)
+
 # ---- the CLI: build/bin/sylva ------------------------------------------------------------------
 file(GLOB SYLVA_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/apps/sylva/*.cpp")
+if(NOT SYLVA_ROS1_FOUND)
+  list(FILTER SYLVA_CLI_SOURCES EXCLUDE REGEX "/bag_[a-z_]*\\.cpp$")  # `sylva bag` needs rosbag
+endif()
 add_executable(sylva_cli ${SYLVA_CLI_SOURCES})
 set_target_properties(sylva_cli PROPERTIES OUTPUT_NAME sylva)
 target_link_libraries(sylva_cli PRIVATE sylva::sylva CLI11::CLI11)
+if(SYLVA_ROS1_FOUND)
+  # Only the files that use ROS see its headers and SYLVA_HAVE_ROS1: the other CLI objects keep
+  # their flags (and their ccache entries) whether or not ROS is installed.
+  target_link_libraries(sylva_cli PRIVATE $<LINK_ONLY:sylva_ros1>)
+  file(GLOB SYLVA_CLI_ROS1_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/apps/sylva/bag_*.cpp")
+  list(APPEND SYLVA_CLI_ROS1_SOURCES "${CMAKE_CURRENT_SOURCE_DIR}/apps/sylva/main.cpp"
+       "${CMAKE_CURRENT_SOURCE_DIR}/apps/sylva/map_command.cpp")
+  set_source_files_properties(${SYLVA_CLI_ROS1_SOURCES} PROPERTIES
+    INCLUDE_DIRECTORIES "${SYLVA_ROS1_INCLUDE_DIRS}" COMPILE_DEFINITIONS SYLVA_HAVE_ROS1=1 SKIP_UNITY_BUILD_INCLUSION ON)
+endif()
 # `--params NAME` finds data/params/spreading_NAME.json in the install or, for a build tree, here.
 # `--model NAME` finds data/models/NAME/model.json the same way.
 target_compile_definitions(sylva_cli PRIVATE SYLVA_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

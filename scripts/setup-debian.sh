@@ -12,6 +12,10 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-dev pybind11-dev python3-numpy python3-pytest
   chromium
+  # ROS 1 (Debian's Noetic-era 1.15 packages): the ros/ adapter — sylva bag, map --bag, sylva_ros.
+  # libament-index-cpp-dev: rosbag/bag.h includes Debian's (ROS 2) pluginlib, which needs it.
+  libroscpp-dev librosbag-dev libmessage-filters-dev libsensor-msgs-dev libstd-msgs-dev libgeometry-msgs-dev
+  libament-index-cpp-dev python3-rosmaster
 )
 
 missing=()

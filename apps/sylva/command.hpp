@@ -60,6 +60,7 @@ void registerTrainSpreadingCommand(CLI::App& app, Context& ctx);
 void registerRelightCommand(CLI::App& app, Context& ctx);
 void registerProjectCommand(CLI::App& app, Context& ctx);  // `sylva project` (issue 14)
 void registerMapCommand(CLI::App& app, Context& ctx);      // `sylva map` (issue 20)
+void registerBagCommand(CLI::App& app, Context& ctx);      // `sylva bag` (issue 20; built with ROS 1)
 void registerReportCommand(CLI::App& app, Context& ctx);   // `sylva report` (issue 19)
 void registerDepthCommand(CLI::App& app, Context& ctx);      // `sylva depth correct`
 void registerEvalDepthCommand(CLI::App& app, Context& ctx);  // after registerEvalCommand

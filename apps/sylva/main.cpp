@@ -53,6 +53,9 @@ int main(int argc, char** argv) {
   sylva::cli::registerDatasetCommand(app, ctx);
   sylva::cli::registerProjectCommand(app, ctx);
   sylva::cli::registerMapCommand(app, ctx);
+#ifdef SYLVA_HAVE_ROS1
+  sylva::cli::registerBagCommand(app, ctx);
+#endif
   sylva::cli::registerReportCommand(app, ctx);
   sylva::cli::registerDepthCommand(app, ctx);
   sylva::cli::registerEvalDepthCommand(app, ctx);

@@ -10,7 +10,8 @@
 // SemanticKITTI / RELLIS store them) mapped through a label grouping (built-in name or YAML).
 // Writes OUT/<layer>.tiff (float32, NaN = no data) and OUT/<layer>.png for every layer of
 // mapping/terrain_map.hpp, OUT/occupancy.json (a nav_msgs/OccupancyGrid as JSON) and
-// OUT/occupancy.png, and OUT/report.json. Bad input prints one "sylva: error: <file>: ..." line and
+// OUT/occupancy.png, and OUT/report.json. --bag FILE (built with ROS 1) also writes the map as one
+// grid_map_msgs/GridMap message on --topic into a new bag FILE. Bad input prints one "sylva: error: <file>: ..." line and
 // writes nothing.
 #include <opencv2/imgproc.hpp>
 
@@ -40,6 +41,10 @@
 #include "sylva/mapping/occupancy_grid.hpp"
 #include "sylva/mapping/terrain_map.hpp"
 #include "sylva/terrain/cloud_model.hpp"
+#ifdef SYLVA_HAVE_ROS1
+#include "sylva_ros/bag_file.hpp"
+#include "sylva_ros/grid_map_message.hpp"
+#endif
 
 namespace sylva::cli {
 
@@ -53,6 +58,8 @@ struct MapOptions {
   std::string centre, frameId = "base_link";
   std::vector<std::string> sets;
   std::string out;
+  std::string bag, topic = "/sylva/grid_map";
+  double stamp = 0.0;
   RerunOptions rerun;
 };
 
@@ -258,6 +265,13 @@ cv::Mat mapOccupancyPicture(const mapping::OccupancyGrid& o) {
 
 void runMap(const MapOptions& o, Context& ctx) {
   const MapSettings s = mapSettings(o);
+#ifndef SYLVA_HAVE_ROS1
+  if (!o.bag.empty()) throw Error("--bag", "this sylva was built without ROS 1 (rosbag); see docs/cli.md \"bag\"");
+#endif
+  if (!o.bag.empty() && (o.topic.empty() || o.topic.front() != '/'))
+    throw Error("--topic", "expected a global ROS topic name starting with '/', got '" + o.topic + "'");
+  if (!o.bag.empty() && !(o.stamp >= 0.0 && o.stamp < 4294967295.0))
+    throw Error("--stamp", "expected seconds since the epoch in [0, 2^32), got " + std::to_string(o.stamp));
   if (o.labels.empty() && (!o.grouping.empty() || !o.classes.empty() || !o.vegetationClasses.empty()))
     throw Error("--labels", "--grouping, --classes and --vegetation-classes describe a --labels file");
   const fs::path out(o.out);
@@ -289,6 +303,19 @@ void runMap(const MapOptions& o, Context& ctx) {
   products.push_back(imageProduct(out / "occupancy.png", mapOccupancyPicture(occ)));
   files.emplace_back("occupancy", out / "occupancy.json");
   files.emplace_back("occupancy_picture", out / "occupancy.png");
+#ifdef SYLVA_HAVE_ROS1
+  if (!o.bag.empty()) {
+    // The message is built now, so a failure to build it writes nothing; rosbag refuses a receipt
+    // time before ros::TIME_MIN, so stamp 0 is recorded at 1 ns (the header keeps the stamp).
+    const ros1::GridMapMessage message = ros1::toGridMapMessage(tm.map, ::ros::Time(o.stamp));
+    const ::ros::Time receipt = std::max(::ros::Time(o.stamp), ::ros::TIME_MIN);
+    const std::string topic = o.topic;
+    products.push_back({fs::path(o.bag), [message, receipt, topic](const fs::path& p) {
+                          ros1::writeBagAtomically(p, [&](rosbag::Bag& bag) { bag.write(topic, receipt, message); });
+                        }});
+    files.emplace_back("grid_map_bag", fs::path(o.bag));
+  }
+#endif
   const auto t2 = std::chrono::steady_clock::now();
   writeAllOrNothing(products);
   const double writeMs = millisecondsSince(t2);
@@ -356,6 +383,10 @@ void registerMapCommand(CLI::App& app, Context& ctx) {
   cmd->add_option("--centre", o->centre, "Map centre X,Y in the cloud's frame, m (default 0,0)");
   cmd->add_option("--frame-id", o->frameId, "Frame id written into the occupancy grid")->capture_default_str();
   cmd->add_option("--set", o->sets, "Override a parameter, e.g. --set map.obstacleHeight=0.25 (repeatable)");
+  cmd->add_option("--bag", o->bag,
+                  "Also write the map as one grid_map_msgs/GridMap message into this new .bag file (needs ROS 1)");
+  cmd->add_option("--topic", o->topic, "Topic of the GridMap message in --bag")->capture_default_str();
+  cmd->add_option("--stamp", o->stamp, "Header stamp of the GridMap message, s since the epoch")->capture_default_str();
   cmd->add_option("-o,--out", o->out, "Output folder (new or empty; see --overwrite)")->required();
   addRerunOptions(*cmd, o->rerun, false);
   cmd->footer("Parameters (--set map.KEY=VALUE):\n" + mapping::TerrainMapParams::table().helpText("map") +
@@ -367,7 +398,9 @@ void registerMapCommand(CLI::App& app, Context& ctx) {
               "Examples:\n"
               "  sylva map --cloud ../shared/data/rellis3d-example/000104.bin "
               "--labels ../shared/data/rellis3d-example/000104.label --grouping rellis-structure --out map-rellis\n"
-              "  sylva map --cloud ../shared/data/rellis3d-example/000104.bin --resolution 0.5 --length 60 --out map-plain");
+              "  sylva map --cloud ../shared/data/rellis3d-example/000104.bin --resolution 0.5 --length 60 --out map-plain\n"
+              "  sylva map --cloud ../shared/data/rellis3d-example/000104.bin --labels ../shared/data/rellis3d-example/000104.label "
+              "--grouping rellis-structure --out map-rellis-bag --bag map-rellis-bag/grid_map.bag");
   cmd->callback([o, &ctx]() { runMap(*o, ctx); });
 }
 
