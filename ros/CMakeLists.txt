@@ -73,7 +73,8 @@ target_link_libraries(sylva_ros PRIVATE sylva_ros1 PkgConfig::SYLVA_ROSCPP PkgCo
 sylva_set_warnings(sylva_ros)
 
 # The node's benchmark: build/bin/sylva_ros_bench (latency and drops at a camera + lidar rate).
-add_executable(sylva_ros_bench bench/sylva_ros_bench.cpp)
+add_executable(sylva_ros_bench bench/sylva_ros_bench.cpp "${PROJECT_SOURCE_DIR}/apps/sylva/cloud_support.cpp")
+target_include_directories(sylva_ros_bench PRIVATE "${PROJECT_SOURCE_DIR}/apps/sylva")
 target_link_libraries(sylva_ros_bench PRIVATE sylva_ros1 PkgConfig::SYLVA_ROSCPP)
 add_dependencies(sylva_ros_bench sylva_ros)
 sylva_set_warnings(sylva_ros_bench)

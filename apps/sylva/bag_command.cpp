@@ -78,7 +78,7 @@ void registerBagCommand(CLI::App& app, Context& ctx) {
       "Output folder: <id>_mask.png, <id>_score.tiff per image and <id>.label per scan, id = <topic>_<stamp s>_<ns>,\n"
       "report.json. A missing topic, a PointCloud2 without x/y/z or an unsupported image encoding is one error line.\n"
       "Resume: see docs/cli.md \"bag\".\n\n"
-      "Examples (after sylva's tests wrote a bag, or on a RELLIS-3D bag, docs/cli.md):\n"
+      "Usage on recorded bags (docs/cli.md \"sylva bag\" for the RELLIS-3D bags):\n"
       "  sylva bag --in frames.bag --image-topic /camera/rgb --nir-topic /camera/nir --method spreading --out OUT-bag\n"
       "  sylva bag --in 00000.bag --cloud-topic /os1_cloud_node/points --model rellis-ouster-structure --organise ouster "
       "--out labelled.bag");

@@ -398,9 +398,12 @@ void registerMapCommand(CLI::App& app, Context& ctx) {
               "Examples:\n"
               "  sylva map --cloud ../shared/data/rellis3d-example/000104.bin "
               "--labels ../shared/data/rellis3d-example/000104.label --grouping rellis-structure --out map-rellis\n"
-              "  sylva map --cloud ../shared/data/rellis3d-example/000104.bin --resolution 0.5 --length 60 --out map-plain\n"
-              "  sylva map --cloud ../shared/data/rellis3d-example/000104.bin --labels ../shared/data/rellis3d-example/000104.label "
-              "--grouping rellis-structure --out map-rellis-bag --bag map-rellis-bag/grid_map.bag");
+              "  sylva map --cloud ../shared/data/rellis3d-example/000104.bin --resolution 0.5 --length 60 --out map-plain"
+#ifdef SYLVA_HAVE_ROS1
+              "\n  sylva map --cloud ../shared/data/rellis3d-example/000104.bin --labels ../shared/data/rellis3d-example/000104.label "
+              "--grouping rellis-structure --out map-rellis-bag --bag map-rellis-bag/grid_map.bag"
+#endif
+  );
   cmd->callback([o, &ctx]() { runMap(*o, ctx); });
 }
 

@@ -10,7 +10,11 @@
 // topic, paired by the node) and the scan with header stamp = publish time, and receives the
 // node's mask and labelled cloud. Latency = receipt time - header stamp (one clock: same
 // machine); dropped = published - answered. The node's queues hold one message, so a node slower
-// than the input drops the oldest instead of falling behind. Prints one JSON object.
+// than the input drops the oldest instead of falling behind. Reference, measured in the same run
+// before the node starts: the same detector and cloud model called in this process on the same
+// image and scan (median of 5) — the work the node must do per message; `latency / direct` is
+// the node's overhead plus queueing, and 1000 / direct_ms the rate one core can sustain.
+// Prints one JSON object.
 #include <ros/ros.h>
 
 #include <algorithm>
@@ -27,6 +31,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "cloud_support.hpp"
+#include "sylva/core/error.hpp"
+#include "sylva/vegetation/detector.hpp"
 #include "sylva/io/point_cloud_io.hpp"
 #include "sylva_ros/message_conversions.hpp"
 #include "sylva_ros/ros_messages.hpp"
@@ -84,6 +91,28 @@ int main(int argc, char** argv) {
     cv::merge(std::vector<cv::Mat>{ch[2], ch[2], ch[2]}, rgb);
     const sylva::PointCloud scan = sylva::io::readPointCloud(opt["--scan"]);
 
+    // The reference: the library on the same inputs, in this process.
+    const auto median5 = [](auto&& work) {
+      std::vector<double> ms;
+      for (int i = 0; i < 5; ++i) {
+        const auto t0 = std::chrono::steady_clock::now();
+        work();
+        ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      }
+      std::sort(ms.begin(), ms.end());
+      return ms[2];
+    };
+    const auto detector = sylva::vegetation::makeDetector(opt["--method"]);
+    sylva::MultispectralImage direct(rgb.size(), 255.0);
+    direct.setBand(sylva::Band::Red, ch[2]);
+    direct.setBand(sylva::Band::Green, ch[2]);
+    direct.setBand(sylva::Band::Blue, ch[2]);
+    direct.setBand(sylva::Band::Nir, ch[1]);
+    const double directImageMs = median5([&] { (void)detector->detect(direct); });
+    const auto model = sylva::cli::loadCloudModel(opt["--model"]);
+    const auto layout = opt["--organise"] == "ouster" ? sylva::io::CloudLayout::Ouster64 : sylva::io::CloudLayout::Unorganised;
+    const double directScanMs = median5([&] { (void)sylva::cli::classifyCloud(*model, scan, layout); });
+
     const fs::path logDir = fs::temp_directory_path() / ("sylva_ros_bench_" + std::to_string(::getpid()));
     fs::create_directories(logDir);
     const std::string uri = "http://127.0.0.1:" + std::to_string(freeTcpPort());
@@ -139,7 +168,8 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::seconds(2));  // let the last answers arrive
     const nlohmann::json out = {{"seconds", seconds}, {"fps", fps}, {"hz", hz}, {"method", opt["--method"]},
                                 {"model", opt["--model"]}, {"image", "640x480 rgb8 + mono8 NIR"},
-                                {"scan_points", scan.size()}, {"images", masks.summary(images)}, {"scans", clouds.summary(scans)}};
+                                {"scan_points", scan.size()}, {"images", masks.summary(images)}, {"scans", clouds.summary(scans)},
+                                {"direct_image_ms", directImageMs}, {"direct_scan_ms", directScanMs}};
     spinner.stop();
     ::ros::shutdown();
     stopProcess(node);
