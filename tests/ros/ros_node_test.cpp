@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -99,6 +100,8 @@ bool spinUntil(F done) {
 }
 
 TEST_F(RosNode, PublishesMaskScoreCloudAndGridMapWithTheInputHeaders) {
+  if (std::system("command -v rosmaster >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "rosmaster is not installed (python3-rosmaster, scripts/setup-debian.sh)";
   ASSERT_TRUE(::ros::master::check()) << readLog(logDir_ / "master.log");
   ::ros::NodeHandle nh;
   Inbox<msg::Image> masks, scores;
