@@ -25,10 +25,12 @@ class BagFileOutput final : public BagRunOutput {
  public:
   explicit BagFileOutput(BagOutputSettings s)
       : s_(std::move(s)), partial_(s_.out.string() + ".partial"), progress_(s_.out.string() + ".progress.json") {}
+  // Left without finish() (an error escaped the message loop): close and record what the partial
+  // bag holds, so --resume continues after the last message consumed. Never throws.
   ~BagFileOutput() override {
     try {
-      if (bag_.isOpen()) bag_.close();
-    } catch (...) {  // a destructor must not throw; the partial bag stays for --resume
+      if (bag_.isOpen()) closeWithProgress();
+    } catch (...) {
     }
   }
 

@@ -294,6 +294,9 @@ void runBag(const BagOptions& o, Context& ctx) {
       output->failed(id, reportItemError(ctx, {fs::path(o.in)}, located));
     } catch (const rosbag::BagException& e) {
       output->failed(id, reportItemError(ctx, {fs::path(o.in)}, Error(o.in, mi.getTopic() + ": " + e.what())));
+    } catch (const std::exception& e) {  // e.g. an OpenCV error on a degenerate frame: skip the message
+      output->failed(id, reportItemError(ctx, {fs::path(o.in)}, Error(o.in, mi.getTopic() + " message " + std::to_string(index) +
+                                                                              " (" + id + "): " + e.what())));
     }
     output->consumed(index);
     progress.step(id);
