@@ -19,17 +19,26 @@ foreach(module IN LISTS SYLVA_TEST_MODULES)
   if(NOT module_tests)
     continue()
   endif()
+  if(module STREQUAL "ros" AND NOT SYLVA_ROS1_FOUND)
+    continue()  # the ROS 1 adapter's tests need the adapter (ros/CMakeLists.txt says why it is absent)
+  endif()
   set(target sylva_${module}_tests)
   add_executable(${target} ${module_tests})
   target_link_libraries(${target} PRIVATE sylva::sylva sylva_test_support GTest::gtest GTest::gtest_main)
+  if(module STREQUAL "ros")
+    # The node test talks to a real rosmaster and starts build/bin/sylva_ros.
+    target_link_libraries(${target} PRIVATE sylva_ros1 PkgConfig::SYLVA_ROSCPP)
+    target_compile_definitions(${target} PRIVATE SYLVA_ROS_NODE_PATH="$<TARGET_FILE:sylva_ros>")
+    add_dependencies(${target} sylva_ros)
+  endif()
   # Tests run the CLI binary; the concurrency tests use the library alone (the TSan pass builds
   # only them).
   if(NOT module STREQUAL "concurrency")
     add_dependencies(${target} sylva_cli)
   endif()
   sylva_set_warnings(${target})
-  # Under ThreadSanitizer the binary may need the test launcher below to start at all, so it is
-  # listed when ctest runs rather than right after linking.
+  # Under ThreadSanitizer the tests are listed when ctest runs rather than right after linking, so
+  # that a binary the sanitizer cannot start fails its test, not the build.
   set(discovery_mode POST_BUILD)
   if(SYLVA_SANITIZE_THREAD)
     set(discovery_mode PRE_TEST)
