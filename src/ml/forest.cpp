@@ -11,6 +11,7 @@
 
 #include "sylva/core/error.hpp"
 #include "sylva/ml/flat_forest.hpp"
+#include "forest_yaml_check.hpp"
 
 namespace sylva::ml {
 
@@ -148,6 +149,7 @@ void ForestClassifier::restore(const json& j, const std::string& bytes, const st
     cv::FileStorage fs(bytes, cv::FileStorage::READ | cv::FileStorage::MEMORY);
     const cv::FileNode node = fs["forest"];
     if (node.empty() || !node.isMap()) throw Error(subject, "forest model has no 'forest' node");
+    detail::checkForestYaml(node, dims(), classCount(), subject);  // RTrees::read trusts its input
     impl->trees = cv::ml::RTrees::create();
     impl->trees->read(node);
     if (!impl->trees->isTrained() || !impl->trees->isClassifier())

@@ -136,7 +136,7 @@ void MultiCamParams::validate(const std::string& prefix) const { table().validat
 
 namespace {
 
-constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+constexpr float kMultiCamNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr int kLutLevels = 32;
 constexpr int kModels = 3;  // green, yellow, orange
 
@@ -212,12 +212,12 @@ struct MultiCamModel {
       const bool empty = r.seg.size[u] == 0;
       if (f.hi)
         for (int m = 0; m < kModels; ++m)
-          row[c++] = empty ? kNaN
+          row[c++] = empty ? kMultiCamNaN
                            : static_cast<float>(features::histogramIntersection(
                                  r.hsv.row(k), colourModels[static_cast<std::size_t>(m)].data(), r.hsv.bins));
       if (f.hq)
         for (int m = 0; m < kModels; ++m)
-          row[c++] = empty ? kNaN : static_cast<float>(quadratic[static_cast<std::size_t>(m)](r.hsv.row(k)));
+          row[c++] = empty ? kMultiCamNaN : static_cast<float>(quadratic[static_cast<std::size_t>(m)](r.hsv.row(k)));
     }
     return out;
   }
@@ -337,7 +337,7 @@ PixelSamples pixelSamples(const std::vector<MultiCamView>& views, const MultiCam
   return s;
 }
 
-float ndviOf(float nir, float red) { return nir + red > 0 ? (nir - red) / (nir + red) : kNaN; }
+float ndviOf(float nir, float red) { return nir + red > 0 ? (nir - red) / (nir + red) : kMultiCamNaN; }
 float mndviOf(float nir, float red) {
   cv::Mat n(1, 1, CV_32F, cv::Scalar(std::min(nir, 1.0f) * 255.0f)), r(1, 1, CV_32F, cv::Scalar(red * 255.0f)), o;
   spectral::mndvi(n, r, o);
@@ -451,7 +451,7 @@ MultiCamResult MultiCamClassifier::classify(const MultiCamView& view) const {
   MultiCamResult out;
   const cv::Size size = view.colour.size();
   out.mask = cv::Mat::zeros(size, CV_8UC1);
-  out.score = cv::Mat(size, CV_32FC1, cv::Scalar(kNaN));
+  out.score = cv::Mat(size, CV_32FC1, cv::Scalar(kMultiCamNaN));
   calibration::MultiCamPoints pts;
   if (p.method == MultiCamMethod::Regions) {
     const MultiCamRegions r = multiCamRegions(view, p.extraction, p.features.uTexf, &out.timings);

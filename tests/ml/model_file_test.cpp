@@ -211,4 +211,31 @@ TEST(ModelFileFuzzRegression, ForestYamlThatMakesOpenCvThrowAStandardException) 
   }
 }
 
+
+// Found by fuzz/model_fuzz.cpp: OpenCV's RTrees::read dereferences null on this YAML (a forest
+// that is a string); and a node list that is not a full binary tree. Both are refused before it.
+TEST(ModelFileFuzzRegression, ForestYamlThatIsNotAForestIsRefusedBeforeOpenCvReadsIt) {
+  TrainingSet d = test::blobs({{0.f, 0.f}, {2.f, 0.f}, {0.f, 2.f}}, {30, 30, 30}, 0.5f, 2, 5);
+  ForestParams p;
+  p.trees = 2;
+  p.maxDepth = 3;
+  ForestClassifier forest(p);
+  forest.train(d);
+  const Classifier::Files files = forest.toFiles("m.yml");
+  auto side = nlohmann::json::parse(files.sidecar);
+  side.erase("model_bytes");
+  side.erase("model_fnv1a64");
+  std::string cut = files.model;  // the last node of the last tree removed: not a tree any more
+  cut.erase(cut.rfind("-\n"));
+  for (const std::string& model : {std::string("%YAML:1.\nforest:var_all:"), cut}) {
+    try {
+      loadClassifierFromBytes(side.dump(), model, "regression");
+      ADD_FAILURE() << "loaded: " << model.substr(0, 80);
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("forest model"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_NO_THROW(loadClassifierFromBytes(side.dump(), files.model, "regression"));
+}
+
 }  // namespace
