@@ -188,23 +188,35 @@ TEST_F(ModelFile, UntrainedSaveIsAnError) {
 
 namespace {
 
-// Found by fuzz/model_fuzz.cpp: a forest model whose YAML makes OpenCV's parser throw
-// std::length_error (not a cv::Exception). It must be a clean "malformed forest model" error.
-TEST(ModelFileFuzzRegression, ForestYamlThatMakesOpenCvThrowAStandardException) {
-  std::ifstream in("tests/ml/data/fuzz_forest_length_error.yml", std::ios::binary);
-  ASSERT_TRUE(in) << "run from the source folder";
-  const std::string model{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+// A small trained forest (3 classes, 2 features) and its sidecar without the checksum fields, so
+// that any model bytes given with it reach the YAML parser (as in fuzz/model_fuzz.cpp).
+struct UncheckedForest {
+  Classifier::Files files;
+  std::string sidecar;
+};
+UncheckedForest uncheckedForest() {
   TrainingSet d = test::blobs({{0.f, 0.f}, {2.f, 0.f}, {0.f, 2.f}}, {30, 30, 30}, 0.5f, 2, 5);
   ForestParams p;
   p.trees = 3;
   p.maxDepth = 3;
   ForestClassifier forest(p);
   forest.train(d);
-  auto side = nlohmann::json::parse(forest.toFiles("m.yml").sidecar);
-  side.erase("model_bytes");  // so the bytes reach the YAML parser
+  UncheckedForest u{forest.toFiles("m.yml"), {}};
+  auto side = nlohmann::json::parse(u.files.sidecar);
+  side.erase("model_bytes");
   side.erase("model_fnv1a64");
+  u.sidecar = side.dump();
+  return u;
+}
+
+// Found by fuzz/model_fuzz.cpp: a forest model whose YAML makes OpenCV's parser throw
+// std::length_error (not a cv::Exception). It must be a clean "malformed forest model" error.
+TEST(ModelFileFuzzRegression, ForestYamlThatMakesOpenCvThrowAStandardException) {
+  std::ifstream in("tests/ml/data/fuzz_forest_length_error.yml", std::ios::binary);
+  ASSERT_TRUE(in) << "run from the source folder";
+  const std::string model{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   try {
-    loadClassifierFromBytes(side.dump(), model, "regression");
+    loadClassifierFromBytes(uncheckedForest().sidecar, model, "regression");
     ADD_FAILURE() << "the damaged forest model loaded";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("malformed forest model"), std::string::npos) << e.what();
@@ -215,27 +227,18 @@ TEST(ModelFileFuzzRegression, ForestYamlThatMakesOpenCvThrowAStandardException) 
 // Found by fuzz/model_fuzz.cpp: OpenCV's RTrees::read dereferences null on this YAML (a forest
 // that is a string); and a node list that is not a full binary tree. Both are refused before it.
 TEST(ModelFileFuzzRegression, ForestYamlThatIsNotAForestIsRefusedBeforeOpenCvReadsIt) {
-  TrainingSet d = test::blobs({{0.f, 0.f}, {2.f, 0.f}, {0.f, 2.f}}, {30, 30, 30}, 0.5f, 2, 5);
-  ForestParams p;
-  p.trees = 2;
-  p.maxDepth = 3;
-  ForestClassifier forest(p);
-  forest.train(d);
-  const Classifier::Files files = forest.toFiles("m.yml");
-  auto side = nlohmann::json::parse(files.sidecar);
-  side.erase("model_bytes");
-  side.erase("model_fnv1a64");
-  std::string cut = files.model;  // the last node of the last tree removed: not a tree any more
+  const UncheckedForest forest = uncheckedForest();
+  std::string cut = forest.files.model;  // the last node of the last tree removed: not a tree any more
   cut.erase(cut.rfind("-\n"));
   for (const std::string& model : {std::string("%YAML:1.\nforest:var_all:"), cut}) {
     try {
-      loadClassifierFromBytes(side.dump(), model, "regression");
+      loadClassifierFromBytes(forest.sidecar, model, "regression");
       ADD_FAILURE() << "loaded: " << model.substr(0, 80);
     } catch (const Error& e) {
       EXPECT_NE(std::string(e.what()).find("forest model"), std::string::npos) << e.what();
     }
   }
-  EXPECT_NO_THROW(loadClassifierFromBytes(side.dump(), files.model, "regression"));
+  EXPECT_NO_THROW(loadClassifierFromBytes(forest.sidecar, forest.files.model, "regression"));
 }
 
 }  // namespace
