@@ -50,6 +50,24 @@ cv::Mat regionMean(const cv::Mat& values, const Segmentation& seg) {
   return out;
 }
 
+// The floor above which a lower-bound (NIR-clipped) pixel's NDVI says "not soil": halfway between
+// the frame's median NDVI (the soil in a frame that is mostly soil; higher, so stricter, when
+// plants cover most of it) and tauLow. A bound never exceeds the true NDVI, so a soil pixel's
+// bound is at most its own NDVI, i.e. near the median.
+double lowerBoundFloor(const cv::Mat& ndvi, double tauLow) {
+  std::vector<float> v;
+  v.reserve(ndvi.total() / 4 + 1);
+  for (int y = 0; y < ndvi.rows; y += 2) {
+    const float* a = ndvi.ptr<float>(y);
+    for (int x = 0; x < ndvi.cols; x += 2)
+      if (std::isfinite(a[x])) v.push_back(a[x]);
+  }
+  if (v.empty()) return tauLow;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return std::min(tauLow, 0.5 * (static_cast<double>(*mid) + tauLow));
+}
+
 }  // namespace
 
 // ---- lighting check ---------------------------------------------------------------------------
@@ -112,8 +130,17 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, Sta
   in.exposureGain = exposure.gain;
   in.undecided = exposure.undecided;
   if (src == SeedSource::NdviMndvi) {
-    in.seedIndex = spectral::computeIndex(spectral::IndexKind::Ndvi, image, p.indexParams);
-    if (p.useMndvi) in.seedIndex2 = spectral::computeIndex(spectral::IndexKind::Mndvi, image, p.indexParams);
+    // The spectral tests read the shadow-compensated bands (spreading_illumination.hpp); clipped
+    // pixels stay out of its statistics.
+    MultispectralImage spectralFrame = image;
+    if (p.shadowCompensate) {
+      cv::Mat clipped;
+      if (!exposure.undecided.empty()) clipped = exposure.undecided.clone();
+      if (!exposure.lowerBound.empty()) clipped = clipped.empty() ? exposure.lowerBound.clone() : (clipped | exposure.lowerBound);
+      spectralFrame = applyShadowCompensation(image, shadowCompensation(image, clipped, p.shadow));
+    }
+    in.seedIndex = spectral::computeIndex(spectral::IndexKind::Ndvi, spectralFrame, p.indexParams);
+    if (p.useMndvi) in.seedIndex2 = spectral::computeIndex(spectral::IndexKind::Mndvi, spectralFrame, p.indexParams);
     in.tUp = p.tauUp;
     in.tLow = p.tauLow;
     in.eUp = p.etaUp;
@@ -129,6 +156,11 @@ SpreadingInputs SpreadingDetector::prepare(const MultispectralImage& source, Sta
     in.seedIndex.setTo(nan, in.undecided);
     if (!in.seedIndex2.empty()) in.seedIndex2.setTo(nan, in.undecided);
   }
+  // NIR clipped, red not: the NDVI as measured is a lower bound of the true NDVI; the MNDVI gate
+  // (a NIR-brightness test) passes, since no NIR is brighter than a clipped one.
+  in.lowerBound = exposure.lowerBound;
+  if (!in.lowerBound.empty() && !in.seedIndex2.empty()) in.seedIndex2.setTo(1.0f, in.lowerBound);
+  if (!in.lowerBound.empty() && p.boundFollowVision) in.boundFloor = lowerBoundFloor(in.seedIndex, in.tLow);
   in.lighting = checkLighting(image, p);
   in.chroma = detail::spreadingChroma(image, p);
   t.add("seeds", msSince(t0));
@@ -239,6 +271,7 @@ struct EntryRounds {
   std::vector<std::size_t> count;    // pixels per entry round 0..rounds + 1
 };
 EntryRounds entryRounds(const SpreadingInputs& in, const ThresholdSchedule& s, int rounds, bool clippedFollowVision) {
+  const float floor = static_cast<float>(in.boundFloor);
   const int rows = in.seedIndex.rows, cols = in.seedIndex.cols;
   EntryRounds e{std::vector<std::uint16_t>(static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols)),
                 std::vector<std::size_t>(static_cast<std::size_t>(rounds) + 2, 0)};
@@ -252,6 +285,7 @@ EntryRounds entryRounds(const SpreadingInputs& in, const ThresholdSchedule& s, i
     const float* a = in.seedIndex.ptr<float>(y);
     const float* b = two ? in.seedIndex2.ptr<float>(y) : nullptr;
     const unsigned char* und = in.undecided.empty() ? nullptr : in.undecided.ptr<unsigned char>(y);
+    const unsigned char* lb = in.lowerBound.empty() ? nullptr : in.lowerBound.ptr<unsigned char>(y);
     std::uint16_t* out = e.enter.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(cols);
     for (int x = 0; x < cols; ++x) {
       const float va = a[x], vb = b ? b[x] : 0.0f;
@@ -268,6 +302,9 @@ EntryRounds entryRounds(const SpreadingInputs& in, const ThresholdSchedule& s, i
         k = lo;
       }
       if (und && und[x]) k = clippedFollowVision ? 1 : rounds + 1;
+      // A NIR-clipped pixel whose NDVI bound is above the soil's but below the round's threshold
+      // is undecided for the spectral test: from round 1 on the vision step decides it.
+      if (lb && lb[x] && k > 1 && va >= floor) k = 1;
       out[x] = static_cast<std::uint16_t>(k);
       ++count[k];
     }

@@ -4,11 +4,39 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "sylva/vegetation/spreading_detector.hpp"
 
 namespace sylva::vegetation {
+double bandClipLevel(const cv::Mat& band, const cv::Mat& valid, double sourceMax, const SpreadingParams& p) {
+  const double ceiling = p.clipLevel * sourceMax;
+  if (p.clipMass >= 1.0 || band.empty()) return ceiling;
+  // The maximum code and how many valid pixels hold it, in one pass.
+  float top = -std::numeric_limits<float>::infinity();
+  std::size_t atTop = 0, n = 0;
+  for (int y = 0; y < band.rows; ++y) {
+    const float* v = band.ptr<float>(y);
+    const unsigned char* ok = valid.empty() ? nullptr : valid.ptr<unsigned char>(y);
+    for (int x = 0; x < band.cols; ++x) {
+      if ((ok && !ok[x]) || !std::isfinite(v[x])) continue;
+      ++n;
+      if (v[x] > top) {
+        top = v[x];
+        atTop = 1;
+      } else if (v[x] == top) {
+        ++atTop;
+      }
+    }
+  }
+  if (n == 0) return ceiling;
+  const double level = static_cast<double>(top);
+  const bool saturated = static_cast<double>(atTop) >= p.clipMass * static_cast<double>(n) &&
+                         level >= p.clipSearchFloor * sourceMax;
+  return saturated ? std::min(level, ceiling) : ceiling;
+}
+
 double exposureStatistic(const MultispectralImage& image) {
   const std::vector<Band> bands = image.bands();
   if (bands.empty() || image.empty()) return 0.0;
@@ -54,23 +82,32 @@ ExposureNormalised normaliseExposure(const MultispectralImage& image, const Spre
 
   // Undecided pixels: a clipped band the seed index falls with (its true value is higher, so the
   // measured index is too high). Bands the index grows with (NIR, green) give a lower bound.
+  const cv::Mat& valid = image.validMask();
+  auto clippedMask = [&](Band b) {
+    cv::Mat clipped;
+    cv::compare(image.band(b), bandClipLevel(image.band(b), valid, image.sourceMax(), p), clipped, cv::CMP_GE);
+    return clipped;
+  };
   std::vector<Band> decisive;
   if (rgbOnly)
     decisive = {Band::Red, Band::Blue};
   else
     decisive = {Band::Red};
-  const float level = static_cast<float>(p.clipLevel * image.sourceMax());
   cv::Mat undecided;
   for (Band b : decisive) {
     if (!image.has(b)) continue;
-    cv::Mat clipped;
-    cv::compare(image.band(b), level, clipped, cv::CMP_GE);
+    const cv::Mat clipped = clippedMask(b);
     if (undecided.empty())
       undecided = clipped;
     else
       cv::bitwise_or(undecided, clipped, undecided);
   }
   if (!undecided.empty() && cv::countNonZero(undecided) > 0) out.undecided = undecided;
+  if (!rgbOnly && image.has(Band::Nir)) {
+    cv::Mat lower = clippedMask(Band::Nir);
+    if (!out.undecided.empty()) lower.setTo(0, out.undecided);
+    if (cv::countNonZero(lower) > 0) out.lowerBound = lower;
+  }
   return out;
 }
 

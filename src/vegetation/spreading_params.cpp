@@ -19,6 +19,16 @@ const ParamTable<spectral::IndexParams>& mndviTable() {
   return t;
 }
 
+const ParamTable<ShadowCompensationParams>& shadowTable() {
+  using S = ShadowCompensationParams;
+  static const ParamTable<S> t =
+      ParamTable<S>()
+          .real("block", &S::block, Bounds{0.0, 1.0, true, false}, "block side of the local statistics, share of the width")
+          .real("soilQuantile", &S::soilQuantile, Bounds{0.0, 1.0, true, true}, "quantile of ln(N/R) read as a block's soil line")
+          .real("shadowLevel", &S::shadowLevel, Bounds{0.0, 1.0, true, true}, "relative brightness at which a block is full shadow");
+  return t;
+}
+
 Bounds openClosedUnit() { return {0.0, 1.0, true, false}; }    // (0, 1]
 Bounds closedOpenUnit() { return {0.0, 1.0, false, true}; }    // [0, 1)
 
@@ -48,6 +58,14 @@ const ParamTable<SpreadingParams>& SpreadingParams::table() {
           .real("exposureReference", &P::exposureReference, openClosedUnit(),
                 "median band mean a frame is scaled to (normalised)")
           .real("clipLevel", &P::clipLevel, openClosedUnit(), "a sample >= this share of full scale is clipped")
+          .real("clipMass", &P::clipMass, openClosedUnit(),
+                "a band is clipped at its maximum code when this share of the pixels hold it (1 = off)")
+          .real("clipSearchFloor", &P::clipSearchFloor, openClosedUnit(),
+                "lowest maximum code (share of full scale) read as a saturation level")
+          .flag("boundFollowVision", &P::boundFollowVision,
+                "NIR-clipped pixels with an NDVI bound above the soil's follow the vision step")
+          .flag("shadowCompensate", &P::shadowCompensate, "red + nir: local shadow compensation of NDVI / MNDVI")
+          .nested("shadow", &P::shadow, shadowTable())
           .flag("clippedFollowVision", &P::clippedFollowVision, "clipped pixels join when their node is in VbS")
           .choice("rgbIndex", &P::rgbIndex,
                   {{"exg", IndexKind::ExG}, {"exgr", IndexKind::ExGR}, {"vari", IndexKind::Vari}, {"gli", IndexKind::Gli}},

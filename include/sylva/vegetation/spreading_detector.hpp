@@ -35,6 +35,7 @@
 #pragma once
 #include <opencv2/core.hpp>
 
+#include <limits>
 #include <vector>
 
 #include "sylva/core/multispectral_image.hpp"
@@ -93,6 +94,9 @@ struct SpreadingInputs {
   Lighting lighting = Lighting::Good;
   double exposureGain = 1;  // gain of the exposure normalisation
   cv::Mat undecided;        // CV_8UC1, 255 = spectrally undecided (clipped); empty when none
+  cv::Mat lowerBound;       // CV_8UC1, 255 = NIR clipped, red not (NDVI a lower bound, MNDVI gate passes)
+  // Lower-bound pixels with NDVI >= boundFloor follow the vision step from round 1 (+inf: none).
+  double boundFloor = std::numeric_limits<double>::infinity();
 };
 
 // The lighting check that picks c when autoSpreadScale is set (see SpreadingParams).

@@ -15,17 +15,28 @@
 // median ignores glints and deep shadows as long as they cover less than half of the frame. A
 // black frame (s = 0) keeps gain 1.
 //
-// Clipped samples: a sample at or above clipLevel · sourceMax is clipped; its true value is
-// unknown (only a lower bound). A clipped band carries no ratio information, so the detector
-// treats a pixel as "spectrally undecided" when its seed index depends on a clipped band in a
-// direction that could make it look like vegetation:
-//   - red + NIR: red clipped (NDVI, MNDVI would be over-estimated or meaningless). NIR alone
-//     clipped keeps its index: the measured NDVI is then a lower bound of the true one (NDVI grows
-//     with NIR), so a pixel that passes a threshold truly passes it.
-//   - RGB-only: red or blue clipped (ExG = 3g − 1, ExGR, GLI fall with red and blue). Green alone
-//     clipped keeps its index: they all grow with green, so it is a lower bound (VARI too where
-//     G + R > B). Bright plants of a cheap camera clip in green first (weedNet: up to half of
-//     the plant pixels of a frame).
+// Clipped samples. Where a band is clipped is read from the frame itself, band by band: its
+// clip level is clipLevel · sourceMax, lowered to the band's maximum code M when at least clipMass
+// of the valid pixels sit exactly at M and M >= clipSearchFloor · sourceMax (a sensor saturates
+// at one code and piles the clipped samples onto it; an unclipped natural frame holds a few
+// pixels at its maximum; a pile-up in the lower half of the range is content, e.g. a flat
+// synthetic patch, not saturation). A sample >= its band's level is clipped: its true value is
+// unknown, only bounded below by the level. What that means for the seed index:
+//   - red + NIR, NIR clipped, red not: true NIR >= the measured code c, NDVI grows with NIR, so
+//     the measured NDVI (c − R)/(c + R) is a lower bound of the true one — kept as the pixel's
+//     NDVI: a pixel that passes a threshold truly passes it (high where red is low). The MNDVI
+//     gate of §6.4 is, with CWFID's thresholds, a NIR-brightness test (N_dn >= 19–24 ln(R_dn + 1))
+//     that rejects NIR-dark soil specks whose NDVI is noise. A clipped NIR is as bright as the
+//     sensor can tell, and its absolute value after exposure normalisation says nothing about the
+//     true one (over-exposure 3.5: the plants' NIR clips at 255, the normalising gain 0.3 makes it
+//     78, below the gate, true value ~131): the gate passes for such a pixel (`lowerBound`).
+//   - red clipped (alone or with NIR): NDVI and MNDVI fall with red, so the measured values are
+//     upper bounds (red alone) or carry no ratio information at all (both): the pixel is
+//     "spectrally undecided".
+//   - RGB-only: red or blue clipped is undecided (ExG = 3g − 1, ExGR, GLI fall with red and
+//     blue). Green alone clipped keeps its index: they all grow with green, so it is a lower
+//     bound (VARI too where G + R > B). Bright plants of a cheap camera clip in green first
+//     (weedNet: up to half of the plant pixels of a frame).
 // An undecided pixel is never a seed and, by default, never vegetation. With clippedFollowVision
 // it joins sVeg exactly when its spreading-graph node is in the vision-based set VbS (its
 // superpixel was reached through colour and texture); off by default because on CWFID at gain
@@ -40,6 +51,10 @@ namespace sylva::vegetation {
 
 struct SpreadingParams;
 
+// The clip level of one band (source units) by the rule above: clipLevel · sourceMax, or the
+// band's maximum code over the valid pixels when its mass and level say the band saturated there.
+double bandClipLevel(const cv::Mat& band, const cv::Mat& valid, double sourceMax, const SpreadingParams& p);
+
 // The robust brightness statistic s above (normalised units, 0 for a frame with no valid pixel).
 double exposureStatistic(const MultispectralImage& image);
 
@@ -49,6 +64,9 @@ struct ExposureNormalised {
   double gain = 1;           // g applied (1 when normalisation is off or s = 0)
   // CV_8UC1, 255 where the pixel is spectrally undecided (rule above); empty when no pixel is.
   cv::Mat undecided;
+  // CV_8UC1, 255 where NIR is clipped and red is not (NDVI mode: NDVI is a lower bound, the MNDVI
+  // gate passes); empty when no pixel is.
+  cv::Mat lowerBound;
 };
 
 // The normalised frame for the stages after step 1 (p.exposureNormalise off: gain 1, a copy that

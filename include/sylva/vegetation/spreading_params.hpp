@@ -21,6 +21,7 @@
 #include "sylva/segmentation/graph_segmentation.hpp"
 #include "sylva/spectral/indices.hpp"
 #include "sylva/vegetation/spreading_colour_index.hpp"
+#include "sylva/vegetation/spreading_illumination.hpp"
 
 namespace sylva::vegetation {
 
@@ -69,7 +70,22 @@ struct SpreadingParams {
   // seeds and never vegetation, or with clippedFollowVision vegetation when their node is in VbS
   // (off: on CWFID at gain 2.5 the soil clips in red, and spreading into it cost 0.34 mean IoU).
   double clipLevel = 1.0;
+  // Clipping read from the data (spreading_exposure.hpp): a band is also clipped at its maximum
+  // code when at least clipMass of the valid pixels hold it and that code is >= clipSearchFloor ·
+  // sourceMax (clipMass 1 = off). 0.2 %: an unclipped CWFID frame holds at most ~0.01 % at its
+  // maximum code of either band; a saturated band piles several per cent onto it.
+  double clipMass = 0.002;
+  double clipSearchFloor = 0.5;
   bool clippedFollowVision = false;
+  // NIR clipped, red not (NDVI a lower bound): a pixel whose bound lies between the soil's level
+  // (halfway from the frame's median NDVI to tauLow) and the round's threshold is decided by the
+  // vision step from round 1 (spreading_exposure.hpp).
+  bool boundFollowVision = true;
+  // Local shadow compensation of NDVI / MNDVI (red + NIR; spreading_illumination.hpp): the
+  // NIR/red shift and the darkness of neighbourhoods darker than the frame are taken out before
+  // the spectral tests. Off by default (the dissertation has none); on in spreading_cwfid.json.
+  bool shadowCompensate = false;
+  ShadowCompensationParams shadow;
 
   // RGB-only mode (not in the dissertation): ExG (Woebbecke 1995) or ExGR (Meyer & Neto 2008).
   spectral::IndexKind rgbIndex = spectral::IndexKind::ExG;
