@@ -2,7 +2,11 @@
 // docs/methods.md reports for CWFID), per image, mean and pooled.
 //
 //   build/bin/sylva_spreading_cwfid DATASET [--params P.json] [--set key=value ...]
-//                                   [--subset all|even|odd] [--limit N] [--verbose]
+//                                   [--subset all|even|odd] [--limit N] [--verbose] [--stages]
+//
+// --stages: also the mean share of the truth's vegetation pixels that each stage holds — seeds,
+// SRbS and VbS of the last round, the final mask — and the final precision: which stage loses
+// the plants (docs/methods.md "Clipped bands, shadows and sun patches").
 //
 // DATASET is any dataset spec (cwfid:DIR, csv:FILE, synthetic:DIR). --subset picks items by
 // position in the sorted item list (even = 0, 2, 4, ...), for train/test splits.
@@ -24,7 +28,7 @@
 int main(int argc, char** argv) {
   using namespace sylva;
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s DATASET [--params P.json] [--set key=value ...] [--subset all|even|odd] [--limit N] [--verbose]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s DATASET [--params P.json] [--set key=value ...] [--subset all|even|odd] [--limit N] [--verbose] [--stages]\n", argv[0]);
     return 1;
   }
   try {
@@ -32,6 +36,8 @@ int main(int argc, char** argv) {
     vegetation::SpreadingParams p;
     std::string subset = "all";
     bool verbose = false;
+    bool stages = false;
+    double stageSum[5] = {0.0, 0.0, 0.0, 0.0, 0.0};  // recall of seeds, SRbS, VbS, mask; precision
     int limit = 1 << 30;
     bool oracle = false;  // only the per-image best NDVI threshold (an upper bound for thresholds)
     std::string dump;  // folder for error maps: green TP, red FP, blue FN
@@ -55,6 +61,8 @@ int main(int argc, char** argv) {
         dump = argv[++a];
       } else if (arg == "--oracle") {
         oracle = true;
+      } else if (arg == "--stages") {
+        stages = true;
       } else if (arg == "--verbose") {
         verbose = true;
       } else {
@@ -96,6 +104,13 @@ int main(int argc, char** argv) {
       }
       sumIou += c.iou();
       sumMs += r.ms.totalMs();
+      if (stages) {
+        stageSum[0] += eval::comparePixels(r.seedMask, truth).recall();
+        stageSum[1] += eval::comparePixels(r.spectralMask, truth).recall();
+        stageSum[2] += eval::comparePixels(r.visionMask, truth).recall();
+        stageSum[3] += c.recall();
+        stageSum[4] += c.precision();
+      }
       ++n;
       if (std::isfinite(ndviT)) {
         const cv::Mat nd = spectral::computeIndex(spectral::IndexKind::Ndvi, img);
@@ -112,6 +127,9 @@ int main(int argc, char** argv) {
     }
     std::printf("images %d mean_iou %.4f pooled_iou %.4f mean_ms %.1f\n", n, n ? sumIou / n : 0.0, pooled.iou(),
                 n ? sumMs / n : 0.0);
+    if (stages && n)
+      std::printf("stages: recall seeds %.3f srbs %.3f vbs %.3f mask %.3f, mask precision %.3f\n", stageSum[0] / n,
+                  stageSum[1] / n, stageSum[2] / n, stageSum[3] / n, stageSum[4] / n);
     if (std::isfinite(ndviT))
       std::printf("baseline ndvi>=%.3f mean_iou %.4f pooled_iou %.4f\n", ndviT, n ? sumBase / n : 0.0, baseline.iou());
   } catch (const std::exception& e) {

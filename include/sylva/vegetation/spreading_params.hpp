@@ -72,8 +72,9 @@ struct SpreadingParams {
   double clipLevel = 1.0;
   // Clipping read from the data (spreading_exposure.hpp): a band is also clipped at its maximum
   // code when at least clipMass of the valid pixels hold it and that code is >= clipSearchFloor ·
-  // sourceMax (clipMass 1 = off). 0.2 %: an unclipped CWFID frame holds at most ~0.01 % at its
-  // maximum code of either band; a saturated band piles several per cent onto it.
+  // sourceMax (clipMass 1 = off). 0.2 %: a saturated band piles several per cent onto its top
+  // code (re-lit CWFID over-exposure: 90–97 % of the plants' NIR pixels); on the normal CWFID
+  // frames the whole clipping change moves mean IoU by 0.001 (docs/methods.md).
   double clipMass = 0.002;
   double clipSearchFloor = 0.5;
   bool clippedFollowVision = false;
