@@ -89,6 +89,78 @@ TEST(SpreadingExposure, ClippedRedIsUndecidedAndNeverASeed) {
   EXPECT_EQ(cv::countNonZero(r2.mask(cv::Rect(50, 10, 20, 20))), 0);
 }
 
+// An over-exposed 8-bit red + NIR frame whose camera saturates NIR at code 240 (not at full
+// scale): soil (red ~230, NIR ~235, partly clipped), a plant block with NIR clipped and red ~100
+// (NDVI lower bound (240 − 100)/(240 + 100) = 0.41 >= tau_up 0.4) and a block clipped in both bands.
+// Gaussian noise of 3 DN, rounded: an unclipped band holds few pixels at its maximum code.
+MultispectralImage saturatedFrame() {
+  cv::RNG rng(11);
+  MultispectralImage img(cv::Size(120, 90), 255.0);
+  cv::Mat red(img.size(), CV_32F), nir(img.size(), CV_32F);
+  rng.fill(red, cv::RNG::NORMAL, 230.0, 3.0);
+  rng.fill(nir, cv::RNG::NORMAL, 235.0, 3.0);
+  cv::Mat plantRed = red(cv::Rect(10, 10, 40, 40));
+  rng.fill(plantRed, cv::RNG::NORMAL, 100.0, 3.0);
+  nir(cv::Rect(10, 10, 40, 40)).setTo(300.0);  // true NIR far above the saturation
+  red(cv::Rect(70, 10, 30, 30)).setTo(300.0);
+  nir(cv::Rect(70, 10, 30, 30)).setTo(300.0);
+  for (cv::Mat* m : {&red, &nir})
+    for (int y = 0; y < m->rows; ++y)
+      for (int x = 0; x < m->cols; ++x) m->at<float>(y, x) = std::round(m->at<float>(y, x));
+  cv::min(nir, 240.0, nir);
+  cv::min(red, 255.0, red);
+  img.setBand(Band::Red, red);
+  img.setBand(Band::Nir, nir);
+  return img;
+}
+
+TEST(SpreadingClipping, SaturationLevelIsReadFromTheFrame) {
+  const MultispectralImage img = saturatedFrame();
+  const SpreadingParams p;
+  EXPECT_EQ(bandClipLevel(img.band(Band::Nir), img.validMask(), 255.0, p), 240.0);
+  EXPECT_EQ(bandClipLevel(img.band(Band::Red), img.validMask(), 255.0, p), 255.0);
+  // A flat plane in the lower half of the range is content, not saturation; clipMass 1 = off.
+  const cv::Mat flat(img.size(), CV_32F, cv::Scalar(100.0));
+  EXPECT_EQ(bandClipLevel(flat, cv::Mat(), 255.0, p), 255.0);
+  SpreadingParams off;
+  off.clipMass = 1.0;
+  EXPECT_EQ(bandClipLevel(img.band(Band::Nir), img.validMask(), 255.0, off), 255.0);
+  // A few pixels at the maximum of an unclipped band are not a pile-up.
+  cv::Mat unclipped;
+  img.band(Band::Red)(cv::Rect(0, 50, 120, 40)).copyTo(unclipped);
+  EXPECT_EQ(bandClipLevel(unclipped, cv::Mat(), 255.0, p), 255.0);
+}
+
+TEST(SpreadingClipping, ClippedNirSeedsOnItsNdviLowerBoundAndPassesTheMndviGate) {
+  const MultispectralImage img = saturatedFrame();
+  SpreadingParams p = test::cwfidSpreadingParams();
+  const SpreadingDetector det(p);
+  const SpreadingInputs in = det.prepare(img);
+  ASSERT_FALSE(in.lowerBound.empty());
+  // The plant block: NIR clipped at the detected 240, red not -> lower bound, gate passes.
+  EXPECT_EQ(in.lowerBound.at<unsigned char>(30, 30), 255);
+  EXPECT_EQ(in.seedIndex2.at<float>(30, 30), 1.0f);
+  const float bound = in.seedIndex.at<float>(30, 30);
+  const float r = img.band(Band::Red).at<float>(30, 30);
+  EXPECT_NEAR(bound, (240.0f - r) / (240.0f + r), 1e-5);
+  // Both bands clipped: no ratio information, undecided (NaN, never a seed).
+  ASSERT_FALSE(in.undecided.empty());
+  EXPECT_EQ(cv::countNonZero(in.undecided(cv::Rect(70, 10, 30, 30))), 900);
+  EXPECT_TRUE(std::isnan(in.seedIndex.at<float>(25, 85)));
+  const SpreadingResult res = det.spread(in);
+  const double plantSeeds = cv::countNonZero(res.seedMask(cv::Rect(10, 10, 40, 40))) / 1600.0;
+  EXPECT_GE(plantSeeds, 0.75);  // red ~100 +- 3: bound 0.41 +- 0.01 against tau_up 0.4
+  EXPECT_EQ(cv::countNonZero(res.seedMask(cv::Rect(70, 10, 30, 30))), 0);
+  EXPECT_EQ(cv::countNonZero(res.mask(cv::Rect(70, 10, 30, 30))), 0);
+  // Soil, clipped in NIR or not, has a lower bound near 0.01: never a seed.
+  EXPECT_EQ(cv::countNonZero(res.seedMask(cv::Rect(0, 60, 120, 30))), 0);
+  // Without the rule (saturation not read from the data) the normalised clipped NIR (~76 DN)
+  // fails the MNDVI gate and the plant has no seed: the rule is what seeds it.
+  p.clipMass = 1.0;
+  const SpreadingResult blind = SpreadingDetector(p).detect(img);
+  EXPECT_LE(cv::countNonZero(blind.seedMask(cv::Rect(10, 10, 40, 40))) / 1600.0, 0.05);
+}
+
 // A real CWFID frame (red + NIR, 8-bit) and the same frame darkened.
 struct CwfidPair {
   MultispectralImage normal;
