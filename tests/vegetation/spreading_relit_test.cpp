@@ -2,10 +2,9 @@
 // over-exposure, shadow and shining versions (synth::relight, the model of `sylva relight`) of
 // frames of the odd-numbered half of CWFID (the shipped parameters were learned on the even half),
 // at `sylva relight`'s default strengths (under 0.25, over 2.5, shadow 0.9, shining 1) with seeds
-// of its own. Floors: the 0.80 for under-exposure and shining; over-exposure 0.65 and
-// shadow 0.70, because the 0.80 does not hold there on every frame: the 20-image study measures
-// 0.818 and 0.804, these 3 frames x 2 seeds 0.73 and 0.77 (docs/methods.md; not met). Beating
-// NDVI >= 0.3 is asserted in every group (measured margins 0.05-0.25).
+// of its own, and at the stronger held-out set (second test). Floors at the defaults: the
+// issue's 0.80 in every group (measured on these 3 frames x 2 seeds: 0.90 / 0.83 / 0.86 / 0.82;
+// before the clipping and shadow work over-exposure and shadow were 0.73 / 0.77).
 // Per group: spreading's mean pixel IoU >= the group floor and >= NDVI >= 0.3 on the same frames.
 // The normal-light floor over all 40 images is SpreadingCwfid.MeanPixelIouFloor.
 //
@@ -59,37 +58,65 @@ GroupScore scoreGroup(const io::Dataset& ds, const std::vector<std::size_t>& whi
   return g;
 }
 
+// One effect of synth::relight at one strength.
+Relight relitBy(synth::RelightEffect e, double strength) {
+  return [e, strength](const MultispectralImage& m, std::uint64_t seed) {
+    synth::RelightParams rp;
+    rp.setStrength(e, strength);
+    return synth::relight(m, e, rp, seed).image;
+  };
+}
+
+struct Group {
+  std::string name;
+  double floor;
+  Relight relight;
+};
+
+// Every group on three frames of the odd (held-out) half: spreading with the shipped CWFID file
+// >= the group's floor and >= NDVI >= 0.3 on the same frames.
+void expectGroups(const std::vector<Group>& groups, const io::Dataset& ds) {
+  const std::vector<std::size_t> which = {1, 15, 29};
+  const SpreadingDetector det(loadSpreadingParams(test::sourceDir() / "data/params/spreading_cwfid.json"));
+  for (const Group& g : groups) {
+    const GroupScore s = scoreGroup(ds, which, g.relight, det);
+    ::testing::Test::RecordProperty(g.name + "_spreading", std::to_string(s.spreading));
+    ::testing::Test::RecordProperty(g.name + "_ndvi", std::to_string(s.ndvi));
+    EXPECT_GE(s.spreading, g.floor) << g.name;
+    EXPECT_GE(s.spreading, s.ndvi) << g.name << ": must not fall behind NDVI >= 0.3";
+  }
+}
+
 TEST(CwfidRelit, SpreadingHoldsItsFloorAndBeatsNdviInEveryGroup) {
   SYLVA_REQUIRE_DATA("cwfid");
   const io::Dataset ds = io::openDataset("cwfid:" + test::dataPath("cwfid").string());
   ASSERT_EQ(ds.items.size(), 40u);
-  const std::vector<std::size_t> which = {1, 15, 29};  // three frames of the odd (held-out) half
-  const SpreadingDetector det(loadSpreadingParams(test::sourceDir() / "data/params/spreading_cwfid.json"));
-  struct Group {
-    std::string name;
-    double floor;
-    Relight relight;
-  };
-  auto with = [](synth::RelightEffect e, double strength) -> Relight {
-    return [e, strength](const MultispectralImage& m, std::uint64_t seed) {
-      synth::RelightParams rp;
-      rp.setStrength(e, strength);
-      return synth::relight(m, e, rp, seed).image;
-    };
-  };
   const std::vector<Group> groups = {
-      {"under-exposure", 0.80, with(synth::RelightEffect::Under, 0.25)},
-      {"over-exposure", 0.65, with(synth::RelightEffect::Over, 2.5)},
-      {"shining", 0.80, with(synth::RelightEffect::Shining, 1.0)},
-      {"shadow", 0.70, with(synth::RelightEffect::Shadow, 0.9)},
+      {"under-exposure", 0.80, relitBy(synth::RelightEffect::Under, 0.25)},
+      {"over-exposure", 0.80, relitBy(synth::RelightEffect::Over, 2.5)},
+      {"shining", 0.80, relitBy(synth::RelightEffect::Shining, 1.0)},
+      {"shadow", 0.80, relitBy(synth::RelightEffect::Shadow, 0.9)},
   };
-  for (const Group& g : groups) {
-    const GroupScore s = scoreGroup(ds, which, g.relight, det);
-    RecordProperty(g.name + "_spreading", std::to_string(s.spreading));
-    RecordProperty(g.name + "_ndvi", std::to_string(s.ndvi));
-    EXPECT_GE(s.spreading, g.floor) << g.name;
-    EXPECT_GE(s.spreading, s.ndvi) << g.name << ": must not fall behind NDVI >= 0.3";
-  }
+  expectGroups(groups, ds);
+}
+
+// Strong re-lighting at strengths the method was not developed on (development: over 3, shadow
+// 0.95, shining 1.5 on the even half; docs/methods.md "Clipped bands, shadows and sun patches"):
+// over-exposure 3.5 (the plants' NIR clips on ~95 % of their pixels), full-umbra shadow 1 and two
+// extra suns, the same three odd-half frames, two seeds each. The 0.80 is not met there
+// (20-image held-out study: 0.606 / 0.755 / 0.814; these frames: 0.50 / 0.77 / 0.81), so the floors
+// are regression floors above the detector before the clipping and shadow work (study: 0.406 /
+// 0.689 / 0.751): 0.45 / 0.72 / 0.78, and spreading >= NDVI >= 0.3 (0.15 / 0.19 / 0.69 here).
+TEST(CwfidRelit, StrongHeldOutStrengthsKeepTheirFloorsAndBeatNdvi) {
+  SYLVA_REQUIRE_DATA("cwfid");
+  const io::Dataset ds = io::openDataset("cwfid:" + test::dataPath("cwfid").string());
+  ASSERT_EQ(ds.items.size(), 40u);
+  const std::vector<Group> groups = {
+      {"over-exposure_3.5", 0.45, relitBy(synth::RelightEffect::Over, 3.5)},
+      {"shadow_1", 0.72, relitBy(synth::RelightEffect::Shadow, 1.0)},
+      {"shining_2", 0.78, relitBy(synth::RelightEffect::Shining, 2.0)},
+  };
+  expectGroups(groups, ds);
 }
 
 }  // namespace
