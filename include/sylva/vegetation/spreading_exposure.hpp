@@ -30,6 +30,9 @@
 //     sensor can tell, and its absolute value after exposure normalisation says nothing about the
 //     true one (over-exposure 3.5: the plants' NIR clips at 255, the normalising gain 0.3 makes it
 //     78, below the gate, true value ~131): the gate passes for such a pixel (`lowerBound`).
+//     Such a pixel whose bound is below the round's threshold but above the soil's level (halfway
+//     between the frame's median NDVI and tauLow) is undecided for the spectral test and decided
+//     by the vision step from round 1 (SpreadingParams::boundFollowVision, on by default).
 //   - red clipped (alone or with NIR): NDVI and MNDVI fall with red, so the measured values are
 //     upper bounds (red alone) or carry no ratio information at all (both): the pixel is
 //     "spectrally undecided".
