@@ -14,8 +14,8 @@
 #include "sylva/features/geometry.hpp"
 #include "sylva/features/geometry_region.hpp"
 #include "sylva/ml/svm.hpp"
+#include "sylva/vegetation/camera_lidar_regions.hpp"
 #include "sylva/vegetation/detail/grid_searched_svm.hpp"
-#include "sylva/segmentation/graph_segmentation.hpp"
 
 namespace sylva::vegetation {
 
@@ -63,74 +63,39 @@ constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 
 // Everything of one frame that does not depend on the learned models.
 struct FrameRegions {
-  calibration::CloudProjection projection;
-  cv::Mat ioi;
-  Segmentation seg;                                // labels -1 outside the IoI
+  CameraLidarRegions base;                         // projection, IoI, regions, visible points
   std::vector<float> intensityMean, intensityStd;  // per region
   features::RegionHistograms hsv;
   std::vector<float> scatter, surface;  // per region (NaN when < 3 points)
   std::vector<features::DistanceHistogram> ranges;
-  std::vector<std::int32_t> regionOfPoint;  // per scan point, -1 = not visible
 };
 
-void requireParts(const Frame& f) {
-  if (f.camera() == nullptr || f.scan() == nullptr || !f.calibration.rig)
-    throw Error(f.id, "fusion needs a camera, a scan and a rig (calibration::attachRig)");
-}
-
-// The joint region graph's vertices: (depth m, w R, w G, w B) with colour in values / sourceMax,
-// 0 where the depth is undefined (those pixels are outside the IoI mask and never get an edge).
-cv::Mat depthColourImage(const cv::Mat& dense, const MultispectralImage& image, double weight) {
-  const double s = weight / image.sourceMax();
-  cv::Mat depth = dense.clone();
-  depth.setTo(0, depth != depth);
-  std::vector<cv::Mat> planes = {depth};
-  for (Band b : {Band::Red, Band::Green, Band::Blue}) {
-    cv::Mat c;
-    image.band(b).convertTo(c, CV_32F, s);
-    c.setTo(0, c != c);
-    planes.push_back(c);
-  }
-  cv::Mat joint;
-  cv::merge(planes, joint);
-  return joint;
+CameraLidarRegionParams regionParamsOf(const FusionParams& p) {
+  return {p.segmentationSigma, p.segmentationK, p.minSizeFraction, p.segmentationPyramid, p.colourWeight};
 }
 
 FrameRegions regionsOf(const Frame& frame, const FusionParams& p, StageTimings& timings) {
-  requireParts(frame);
-  const MultispectralImage& image = frame.camera()->image;
-  const PointCloud& cloud = frame.scan()->cloud;
   FrameRegions r;
+  r.base = cameraLidarRegions(frame, regionParamsOf(p), timings);
+  const MultispectralImage& image = frame.camera()->image;
   auto t0 = std::chrono::steady_clock::now();
   auto lap = [&](const char* name) {
     const auto t1 = std::chrono::steady_clock::now();
     timings.add(name, std::chrono::duration<double, std::milli>(t1 - t0).count());
     t0 = t1;
   };
-  r.projection = calibration::projectCloud(cloud, *frame.calibration.rig);
-  const cv::Mat dense = calibration::densifyDepth(r.projection.depthImage());
-  r.ioi = calibration::imageOfInterest(dense);
-  lap("projection");
-  segmentation::ImageParams sp;
-  sp.sigma = p.segmentationSigma;
-  sp.k = p.segmentationK;
-  sp.minSize = std::max(1, static_cast<int>(p.minSizeFraction * cv::countNonZero(r.ioi)));
-  sp.pyramidLevels = p.segmentationPyramid;
-  r.seg = p.colourWeight > 0 ? segmentation::segmentImage(depthColourImage(dense, image, p.colourWeight),
-                                                          sp, r.ioi)
-                             : segmentation::segmentDepth(dense, r.ioi, sp);
-  lap("segmentation");
+  const Segmentation& seg = r.base.seg;
   // 2D: intensity statistics and HSV histograms per region.
-  const int n = r.seg.count;
+  const int n = seg.count;
   std::vector<double> sum(static_cast<std::size_t>(n), 0.0), sum2(sum), count(sum);
   const cv::Mat& R = image.band(Band::Red);
   const cv::Mat& G = image.band(Band::Green);
   const cv::Mat& B = image.band(Band::Blue);
   const double scale = 1.0 / (3.0 * image.sourceMax());
-  for (int y = 0; y < r.seg.labels.rows; ++y) {
-    const int* l = r.seg.labels.ptr<int>(y);
+  for (int y = 0; y < seg.labels.rows; ++y) {
+    const int* l = seg.labels.ptr<int>(y);
     const float *pr = R.ptr<float>(y), *pg = G.ptr<float>(y), *pb = B.ptr<float>(y);
-    for (int x = 0; x < r.seg.labels.cols; ++x) {
+    for (int x = 0; x < seg.labels.cols; ++x) {
       if (l[x] < 0) continue;
       const double v = (pr[x] + pg[x] + pb[x]) * scale;
       const auto k = static_cast<std::size_t>(l[x]);
@@ -149,32 +114,16 @@ FrameRegions regionsOf(const Frame& frame, const FusionParams& p, StageTimings& 
   }
   features::HsvHistogramParams hp;
   hp.kappa = p.kappa;
-  r.hsv = features::regionHsvHistograms(image, r.seg, hp);
+  r.hsv = features::regionHsvHistograms(image, seg, hp);
   lap("colour");
-  // 3D: the visible points with their region, local statistics within the region, range histograms.
-  r.regionOfPoint.assign(cloud.size(), -1);
-  PointCloud sub;
-  std::vector<std::int32_t> subRegion;
-  const int* labels = r.seg.labels.ptr<int>();
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (!r.projection.visible(i)) continue;
-    const int region = labels[r.projection.pixel[i]];
-    if (region < 0) continue;
-    r.regionOfPoint[i] = region;
-    sub.push(cloud.x[i], cloud.y[i], cloud.z[i]);
-    subRegion.push_back(region);
-  }
+  // 3D: local statistics within the region, range histograms.
+  const std::vector<std::int32_t>& subRegion = r.base.visibleRegion;
   r.scatter.assign(static_cast<std::size_t>(n), kNaN);
   r.surface.assign(static_cast<std::size_t>(n), kNaN);
-  if (sub.size() >= 3) {
-    features::SameSegment nb;
-    nb.segmentOfPoint = subRegion;
-    nb.base = features::Radius{static_cast<float>(p.neighbourRadiusM), 3};
-    features::GeometryOptions go;
-    go.withVectors = false;
-    const features::EigenFeatureSet eig = features::computeEigenFeatures(sub, nb, go);
+  if (r.base.visible.size() >= 3) {
+    const features::EigenFeatureSet eig = visibleEigenFeatures(r.base, p.neighbourRadiusM);
     std::vector<double> ss(static_cast<std::size_t>(n), 0.0), su(ss), c(ss);
-    for (std::size_t j = 0; j < sub.size(); ++j) {
+    for (std::size_t j = 0; j < r.base.visible.size(); ++j) {
       if (!std::isfinite(eig.scattering[j]) || !std::isfinite(eig.planarity[j])) continue;
       const auto k = static_cast<std::size_t>(subRegion[j]);
       ss[k] += eig.scattering[j];
@@ -187,7 +136,7 @@ FrameRegions regionsOf(const Frame& frame, const FusionParams& p, StageTimings& 
         r.surface[k] = static_cast<float>(su[k] / c[k]);
       }
   }
-  r.ranges = features::regionDistanceHistograms(sub, subRegion, n);
+  r.ranges = features::regionDistanceHistograms(r.base.visible, subRegion, n);
   lap("structure");
   return r;
 }
@@ -212,8 +161,8 @@ struct FusionModel {
   // Feature rows (regions x chosen features) of one frame.
   cv::Mat featureRows(const FrameRegions& r) const {
     const auto names = fusionFeatureNames(params.features);
-    cv::Mat f(r.seg.count, static_cast<int>(names.size()), CV_32F);
-    for (int k = 0; k < r.seg.count; ++k) {
+    cv::Mat f(r.base.seg.count, static_cast<int>(names.size()), CV_32F);
+    for (int k = 0; k < r.base.seg.count; ++k) {
       const auto u = static_cast<std::size_t>(k);
       const float dqv = static_cast<float>((*dq)(r.hsv.row(k)));
       const float dkv = emptyHistogram(r.ranges[u]) ? kNaN : static_cast<float>((*dk)(r.ranges[u]));
@@ -232,10 +181,10 @@ namespace {
 // Region labels from the vegetation truth: 1 when more than half of its pixels are vegetation;
 // -1 (not trained on) when at most half of its pixels are in `usable` (empty = all usable).
 std::vector<int> regionLabels(const FrameRegions& r, const cv::Mat& truth, const cv::Mat& usable) {
-  const auto n = static_cast<std::size_t>(r.seg.count);
+  const auto n = static_cast<std::size_t>(r.base.seg.count);
   std::vector<int> veg(n, 0), used(n, 0), all(n, 0);
   for (int y = 0; y < truth.rows; ++y) {
-    const int* l = r.seg.labels.ptr<int>(y);
+    const int* l = r.base.seg.labels.ptr<int>(y);
     const std::uint8_t* t = truth.ptr<std::uint8_t>(y);
     const std::uint8_t* u = usable.empty() ? nullptr : usable.ptr<std::uint8_t>(y);
     for (int x = 0; x < truth.cols; ++x) {
@@ -278,7 +227,7 @@ FusionClassifier FusionClassifier::train(const std::vector<Frame>& frames, const
     if (!usable.empty() && (usable.type() != CV_8UC1 || usable.size() != cam->truth->vegetation.size()))
       throw Error(f.id, "truth mask must be CV_8UC1 of the camera's size");
     labels.push_back(regionLabels(regions.back(), cam->truth->vegetation, usable));
-    for (int k = 0; k < regions.back().seg.count; ++k) {
+    for (int k = 0; k < regions.back().base.seg.count; ++k) {
       if (labels.back()[static_cast<std::size_t>(k)] != 1) continue;
       vegHsv.push_back(regions.back().hsv.histogram(k));
       if (!emptyHistogram(regions.back().ranges[static_cast<std::size_t>(k)]))
@@ -322,14 +271,14 @@ FusionResult FusionClassifier::classify(const Frame& frame) const {
     cls = model_->svm->predict(f);
     scores = model_->svm->predictScores(f);
   }
-  const cv::Size size = r.seg.labels.size();
-  out.regions = r.seg.count;
-  out.regionLabels = r.seg.labels;
+  const cv::Size size = r.base.seg.labels.size();
+  out.regions = r.base.seg.count;
+  out.regionLabels = r.base.seg.labels;
   out.mask = cv::Mat(size, CV_8UC1, cv::Scalar(0));
-  out.known = r.ioi.clone();
+  out.known = r.base.ioi.clone();
   out.score = cv::Mat(size, CV_32FC1, cv::Scalar(kNaN));
   for (int y = 0; y < size.height; ++y) {
-    const int* l = r.seg.labels.ptr<int>(y);
+    const int* l = r.base.seg.labels.ptr<int>(y);
     std::uint8_t* m = out.mask.ptr<std::uint8_t>(y);
     float* s = out.score.ptr<float>(y);
     for (int x = 0; x < size.width; ++x) {
@@ -338,11 +287,11 @@ FusionResult FusionClassifier::classify(const Frame& frame) const {
       s[x] = scores.at<float>(l[x], scores.cols - 1);
     }
   }
-  out.known.setTo(0, r.seg.labels < 0);
-  out.pointLabels.assign(r.regionOfPoint.size(), 0);
-  for (std::size_t i = 0; i < r.regionOfPoint.size(); ++i)
-    if (r.regionOfPoint[i] >= 0)
-      out.pointLabels[i] = cls[static_cast<std::size_t>(r.regionOfPoint[i])] == 1 ? 2 : 1;
+  out.known.setTo(0, r.base.seg.labels < 0);
+  out.pointLabels.assign(r.base.regionOfPoint.size(), 0);
+  for (std::size_t i = 0; i < r.base.regionOfPoint.size(); ++i)
+    if (r.base.regionOfPoint[i] >= 0)
+      out.pointLabels[i] = cls[static_cast<std::size_t>(r.base.regionOfPoint[i])] == 1 ? 2 : 1;
   const auto t1 = std::chrono::steady_clock::now();
   out.timings.add("classify", std::chrono::duration<double, std::milli>(t1 - t0).count());
   out.timings.setTotalMs(std::chrono::duration<double, std::milli>(t1 - start).count());

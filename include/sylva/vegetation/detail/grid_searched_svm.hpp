@@ -1,6 +1,8 @@
 // The RBF SVM both camera + lidar vegetation classifiers train (fusion_classifier.hpp,
 // remission_classifier.hpp): C and gamma by cross-validated grid search, then one SVM on all of
-// `data` with the best pair. `grid` receives the search result.
+// `data` with the best pair. `grid` receives the search result. `base` gives every other SVM
+// setting (kernel, class weights, ...); the terrain classifier (terrain_classifier.hpp) passes
+// class weights.
 #pragma once
 
 #include <memory>
@@ -12,8 +14,8 @@ namespace sylva::vegetation::detail {
 
 inline std::unique_ptr<ml::SvmClassifier> trainGridSearchedSvm(const ml::TrainingSet& data,
                                                                const ml::GridSearchParams& params,
-                                                               ml::GridSearchResult& grid) {
-  ml::SvmParams base;
+                                                               ml::GridSearchResult& grid,
+                                                               ml::SvmParams base = {}) {
   grid = ml::gridSearchSvm(data, base, params);
   base.C = grid.bestC;
   base.gamma = grid.bestGamma;
