@@ -43,14 +43,7 @@ void runBenchFusion(const BenchFusionOptions& o) {
   const int threads = threadCount(o.threads);
   const vegetation::FusionClassifier model = readFusionModel(o.model);
   const io::FrameDataset ds = io::openFrameDataset(o.dataset);
-  if (ds.items.empty()) throw Error(o.dataset, "the dataset holds no items");
-  const io::FrameItem* item = &ds.items.front();
-  if (!o.item.empty()) {
-    item = nullptr;
-    for (const io::FrameItem& it : ds.items)
-      if (it.id == o.item) item = &it;
-    if (item == nullptr) throw Error("--item", "no item '" + o.item + "' in " + o.dataset);
-  }
+  const io::FrameItem* item = &benchFrameItem(ds, o.item);
   const Frame frame = loadFusionFrame(ds, *item, false);
   cv::setNumThreads(threads);
 

@@ -95,6 +95,14 @@ std::vector<io::FrameItem> fusionItems(const io::FrameDataset& ds, const std::st
   return items;
 }
 
+const io::FrameItem& benchFrameItem(const io::FrameDataset& ds, const std::string& id) {
+  if (ds.items.empty()) throw Error(ds.spec, "the dataset holds no items");
+  if (id.empty()) return ds.items.front();
+  for (const io::FrameItem& it : ds.items)
+    if (it.id == id) return it;
+  throw Error("--item", "no item '" + id + "' in " + ds.spec);
+}
+
 vegetation::FusionClassifier readFusionModel(const fs::path& path) {
   if (!fs::is_regular_file(path)) throw Error(path.string(), "model file not found");
   return vegetation::FusionClassifier::fromDocument(io::readJsonFile(path), path.string());

@@ -44,6 +44,10 @@ struct VegetationTruth {
 };
 VegetationTruth vegetationTruth(const io::FrameDataset& ds, const Frame& frame);
 
+// The item `id` of the dataset, or its first item when `id` is empty (the benches' --item).
+// Throws Error(spec, ...) for an empty dataset, Error("--item", ...) for an unknown id.
+const io::FrameItem& benchFrameItem(const io::FrameDataset& ds, const std::string& id);
+
 // Reads a fusion model file; another kind of sylva model (or any other JSON) is refused with
 // sylva::Error(path, "is a <format> document, not a fusion model ...").
 vegetation::FusionClassifier readFusionModel(const std::filesystem::path& path);

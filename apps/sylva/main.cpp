@@ -10,6 +10,7 @@
 
 #include "cli_util.hpp"
 #include "command.hpp"
+#include "terrain_support.hpp"
 #include "interrupt.hpp"
 #include "sylva/core/error.hpp"
 #include "sylva/version.hpp"
@@ -63,6 +64,10 @@ int main(int argc, char** argv) {
   sylva::cli::registerBenchFusionCommand(app, ctx);
   sylva::cli::registerTrainMultiCamCommand(app, ctx);
   sylva::cli::registerBenchMultiCamCommand(app, ctx);
+  sylva::cli::registerTrainTerrainCommand(app, ctx);
+  sylva::cli::registerClassifyTerrainCommand(app, ctx);
+  sylva::cli::registerEvalTerrainCommand(app, ctx);
+  sylva::cli::registerBenchTerrainCommand(app, ctx);
   app.require_subcommand(1);
   // Set after registration: subcommands copy their parent's footer when they are created.
   app.footer(

@@ -322,7 +322,156 @@ map:
   258: other  # moving-truck
   259: other  # moving-other-vehicle
 )yaml"},
+    {"sim-terrain", "sim_terrain.yaml", R"yaml(# sylva label grouping: simulator ids (ontology.csv) -> the six terrain classes of ch. 9 + other
+# Our own file (not third-party data). Schema: docs/formats.md "## Label groupings".
+# Every id of the simulator's ontology.csv appears below. Building and fence are one class
+# (Table 9.1's wall/building); grass, bush and tree canopy are vegetation.
+name: sim-terrain
+source: sim
+classes:
+  - {name: trunk, color: [20, 60, 110]}  # BGR
+  - {name: human, color: [30, 30, 255]}  # BGR
+  - {name: wall_building, color: [80, 120, 200]}  # BGR
+  - {name: sky, color: [235, 206, 135]}  # BGR
+  - {name: vegetation, color: [0, 170, 0]}  # BGR
+  - {name: road, color: [128, 128, 128]}  # BGR
+  - {name: other, color: [60, 160, 220]}  # BGR
+map:
+  0: ignore  # unlabelled
+  1: sky  # sky
+  2: other  # soil
+  3: road  # road
+  4: vegetation  # grass
+  5: vegetation  # bush
+  6: vegetation  # tree_canopy
+  7: trunk  # tree_trunk
+  8: human  # human
+  9: wall_building  # building
+  10: other  # wire_pole
+  11: wall_building  # fence
+  12: other  # vehicle
+  13: other  # water
+  14: other  # rock
+)yaml"},
+    {"rellis-terrain", "rellis_terrain.yaml", R"yaml(# sylva label grouping: RELLIS-3D ids -> the six terrain classes of ch. 9 + other
+# Our own file (not third-party data). Schema: docs/formats.md "## Label groupings".
+# Every id of rellis_ontology.yaml appears below. RELLIS-3D has no separate trunk class: trunks
+# are part of "tree", so "trunk" is never reached here (its rows stay empty). Building, fence and
+# barrier are wall_building; grass, tree and bush are vegetation; asphalt and concrete are road.
+name: rellis-terrain
+source: rellis
+classes:
+  - {name: trunk, color: [20, 60, 110]}  # BGR
+  - {name: human, color: [30, 30, 255]}  # BGR
+  - {name: wall_building, color: [80, 120, 200]}  # BGR
+  - {name: sky, color: [235, 206, 135]}  # BGR
+  - {name: vegetation, color: [0, 170, 0]}  # BGR
+  - {name: road, color: [128, 128, 128]}  # BGR
+  - {name: other, color: [60, 160, 220]}  # BGR
+map:
+  0: ignore  # void - unlabelled
+  1: other  # dirt
+  3: vegetation  # grass
+  4: vegetation  # tree - trunks included (no trunk class in RELLIS-3D)
+  5: other  # pole
+  6: other  # water
+  7: sky  # sky
+  8: other  # vehicle
+  9: other  # object
+  10: road  # asphalt
+  12: wall_building  # building
+  15: other  # log
+  17: human  # person
+  18: wall_building  # fence
+  19: vegetation  # bush
+  23: road  # concrete
+  27: wall_building  # barrier
+  31: other  # puddle
+  33: other  # mud
+  34: other  # rubble
+)yaml"},
+    {"semantickitti-terrain", "semantickitti_terrain.yaml", R"yaml(# sylva label grouping: SemanticKITTI ids -> the six terrain classes of ch. 9 + other
+# Our own file (not third-party data). Schema: docs/formats.md "## Label groupings".
+# Every id of semantic-kitti.yaml appears below. The issue's map: trunk 71, person 30, building 50,
+# vegetation 70, road 40. SemanticKITTI has no sky (and no lidar return from it): "sky" is never
+# reached. Fence 51 is ignored rather than wall_building so that the class is the issue's building
+# alone; 72 terrain (grass and soil under one label) is ignored, as in semantickitti-vegetation.
+name: semantickitti-terrain
+source: semantickitti
+classes:
+  - {name: trunk, color: [20, 60, 110]}  # BGR
+  - {name: human, color: [30, 30, 255]}  # BGR
+  - {name: wall_building, color: [80, 120, 200]}  # BGR
+  - {name: sky, color: [235, 206, 135]}  # BGR
+  - {name: vegetation, color: [0, 170, 0]}  # BGR
+  - {name: road, color: [128, 128, 128]}  # BGR
+  - {name: other, color: [60, 160, 220]}  # BGR
+map:
+  0: ignore  # unlabeled
+  1: ignore  # outlier
+  10: other  # car
+  11: other  # bicycle
+  13: other  # bus
+  15: other  # motorcycle
+  16: other  # on-rails
+  18: other  # truck
+  20: other  # other-vehicle
+  30: human  # person
+  31: other  # bicyclist
+  32: other  # motorcyclist
+  40: road  # road
+  44: other  # parking
+  48: other  # sidewalk
+  49: other  # other-ground
+  50: wall_building  # building
+  51: ignore  # fence - not the issue's building class
+  52: other  # other-structure
+  60: road  # lane-marking - painted road
+  70: vegetation  # vegetation
+  71: trunk  # trunk
+  72: ignore  # terrain - grass and soil under one label
+  80: other  # pole
+  81: other  # traffic-sign
+  99: other  # other-object
+  252: other  # moving-car
+  253: other  # moving-bicyclist
+  254: human  # moving-person
+  255: other  # moving-motorcyclist
+  256: other  # moving-on-rails
+  257: other  # moving-bus
+  258: other  # moving-truck
+  259: other  # moving-other-vehicle
+)yaml"},
+    {"camvid-terrain", "camvid_terrain.yaml", R"yaml(# sylva label grouping: CamVid 11-class ids -> the six terrain classes of ch. 9 + other
+# Our own file (not third-party data). Schema: docs/formats.md "## Label groupings".
+# Every CamVid id appears below. CamVid's Tree covers trees, bushes and hedges with their trunks
+# (vegetation; no trunk class, so "trunk" is never reached); Building is wall_building, Fence
+# other; RGB only, no lidar: the 2D-only path.
+name: camvid-terrain
+source: camvid
+classes:
+  - {name: trunk, color: [20, 60, 110]}  # BGR
+  - {name: human, color: [30, 30, 255]}  # BGR
+  - {name: wall_building, color: [80, 120, 200]}  # BGR
+  - {name: sky, color: [235, 206, 135]}  # BGR
+  - {name: vegetation, color: [0, 170, 0]}  # BGR
+  - {name: road, color: [128, 128, 128]}  # BGR
+  - {name: other, color: [60, 160, 220]}  # BGR
+map:
+  0: sky  # Sky
+  1: wall_building  # Building
+  2: other  # Pole
+  3: road  # Road
+  4: other  # Pavement
+  5: vegetation  # Tree
+  6: other  # SignSymbol
+  7: other  # Fence
+  8: other  # Car
+  9: human  # Pedestrian
+  10: other  # Bicyclist
+  11: ignore  # Unlabelled
+)yaml"},
 };
-const int kBuiltinGroupingCount = 6;
+const int kBuiltinGroupingCount = 10;
 
 }  // namespace sylva::io::detail

@@ -68,7 +68,8 @@ TEST_F(HelpExamples, EveryHelpExampleRunsAsWritten) {
       "features color", "features texture", "train spreading", "train structure", "train", "classify cloud",
       "classify", "eval cloud", "eval", "bench", "bench segment", "bench texture", "bench features",
       "bench spreading", "bench structure", "project", "map", "depth", "depth correct", "eval depth", "bench depth",
-      "bench fusion", "train multicam", "bench multicam", "passable", "bench passable", "report"};
+      "bench fusion", "train multicam", "bench multicam", "passable", "bench passable", "report", "train terrain",
+      "classify terrain", "eval terrain", "bench terrain"};
   std::set<std::string> done;
   std::size_t ran = 0;
   for (const std::string& command : commands) {
