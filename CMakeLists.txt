@@ -35,7 +35,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib")
 
-set(SYLVA_OPENCV_COMPONENTS core imgproc imgcodecs ximgproc ml calib3d video)
+set(SYLVA_OPENCV_COMPONENTS core imgproc imgcodecs features2d ximgproc ml calib3d video)
 string(REPLACE ";" " " SYLVA_OPENCV_COMPONENTS_SPACE "${SYLVA_OPENCV_COMPONENTS}")
 find_package(OpenCV 4 REQUIRED COMPONENTS ${SYLVA_OPENCV_COMPONENTS})
 find_package(nlohmann_json 3 REQUIRED)
