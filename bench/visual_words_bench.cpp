@@ -1,6 +1,6 @@
 // visual_words_bench — RGB-SIFT / opponent-SIFT bags of words on a 640x480 frame (ch. 9): dense
-// colour-SIFT descriptors (default grid: step 8, 24-px patch → 4 800 keypoints × 384 values),
-// nearest-word assignment to a k = 100 vocabulary by our blocked matrix product against the naive
+// colour-SIFT descriptors (default grid: step 8, 16-px patch → 4 800 keypoints × 384 values),
+// nearest-word assignment to a vocabulary of the default k = 200 words by our blocked matrix product against the naive
 // per-pair loop (VisualVocabulary::assignNaive) and cv::BFMatcher (NORM_L2, brute force), and the
 // whole per-region path (descriptors + assignment + histograms over 16x16-px blocks), in one run.
 //

@@ -505,7 +505,8 @@ TEST(RegionWordsCamvid, WordsSeparateTreeFromBuildingAndRoadFromBuilding) {
   SYLVA_REQUIRE_DATA("camvid");
   for (const ColourSiftKind kind : {ColourSiftKind::Rgb, ColourSiftKind::Opponent}) {
     const CamvidScores s = camvidBalancedAccuracies(kind);
-    EXPECT_GT(s.treeVsBuilding, 0.57) << colourSiftName(kind);
+    // Chance is 0.5; measured 0.69–0.74 (docs/methods.md "visual words (ch. 9)").
+    EXPECT_GT(s.treeVsBuilding, 0.62) << colourSiftName(kind);
     EXPECT_GT(s.roadVsBuilding, 0.62) << colourSiftName(kind);
   }
 }

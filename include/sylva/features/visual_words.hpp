@@ -94,8 +94,12 @@ inline constexpr int kSiftLength = 128;                     // one channel's SIF
 inline constexpr int kColourSiftLength = 3 * kSiftLength;   // RGB-SIFT and opponent-SIFT
 
 struct DenseSiftParams {
+  // Step 8 and a 16-px patch (4-px cells, σ = 1.33: the usual dense-SIFT bin size) are the
+  // measured choice: on CamVid larger patches (24–48 px) or denser grids (step 6) separated no
+  // class pair better beyond the run-to-run spread, and cost 1.5–3× the time; step 12 lost on
+  // tree vs building. docs/methods.md "visual words (ch. 9)" has the sweep.
   int step = 8;             // grid step (pixels)
-  double patchSize = 24.0;  // side of the descriptor's 4 × 4-cell support (pixels); σ = patchSize/12
+  double patchSize = 16.0;  // side of the descriptor's 4 × 4-cell support (pixels); σ = patchSize/12
   void validate() const;    // throws sylva::Error naming the field ("sift.step", ...)
   static const ParamTable<DenseSiftParams>& table();
 };
@@ -131,11 +135,12 @@ RegionDescriptors regionColourSift(const MultispectralImage& image, const Segmen
 
 // ---- the vocabulary ---------------------------------------------------------------------------
 struct VocabularyParams {
-  // k. 100: with a 24-px patch on 640 × 480 frames a region of a few hundred pixels holds only
-  // a handful of descriptors, so much larger vocabularies give sparse, noisy histograms; much
-  // smaller ones merge the gradient structures that tell bark, foliage, brick and asphalt apart.
-  // docs/methods.md "visual words (ch. 9)" has the measured k sweep on CamVid.
-  int words = 100;
+  // k. 200: on CamVid (docs/methods.md "visual words (ch. 9)") k = 200 separated the class
+  // pairs best on average (mean balanced accuracy over four pairs 0.78 / 0.76 for RGB- /
+  // opponent-SIFT against 0.75 at k = 100 and 0.74–0.75 at k = 50) at twice the assignment cost
+  // (~10 ms of one core per 640 × 480 frame and kind at k = 100). Regions of a few hundred
+  // pixels hold few descriptors, so much larger vocabularies make their histograms sparse.
+  int words = 200;
   int maxDescriptors = 20000;  // k-means sample cap (rows; evenly strided subset beyond it)
   int iterations = 20;         // k-means iteration cap
   double epsilon = 1e-3;       // k-means stops when no centre moves more than this (descriptor units)
