@@ -34,7 +34,14 @@ struct TerrainModel {
   std::vector<std::string> groups;
   std::vector<std::string> trained;  // class names learned (multiclass / forest: the classifier's order)
   ClassHistogramModels hsv;
+  std::vector<features::VisualVocabulary> vocabularies;  // [0] RGB-SIFT, [1] opponent-SIFT
   std::vector<TerrainMachine> machines;
+
+  void addWords(TerrainRegions& r) const {
+    r.words.clear();
+    for (std::size_t kind = 0; kind < vocabularies.size(); ++kind)
+      r.words.push_back(features::regionWordHistograms(r.sift[kind], vocabularies[kind]));
+  }
   std::vector<ClassSelection> selection;
   std::size_t regions = 0;
 
@@ -126,6 +133,35 @@ TerrainClassifier TerrainClassifier::train(const std::vector<Frame>& frames, con
     }
   }
   model->hwogfDims = regions.front().hwogfDims;
+  // Visual vocabularies from the descriptors of the labelled training regions, then per-class
+  // mean word histograms.
+  model->hsv.wordModels.assign(2, std::vector<std::vector<float>>(classes - 1));
+  for (std::size_t kind = 0; kind < 2; ++kind) {
+    std::vector<cv::Mat> rows;
+    for (std::size_t i = 0; i < regions.size(); ++i) {
+      const features::RegionDescriptors& d = regions[i].sift[kind];
+      for (int q = 0; q < d.sift.descriptors.rows; ++q) {
+        const int region = d.region[static_cast<std::size_t>(q)];
+        if (region >= 0 && labels[i][static_cast<std::size_t>(region)] >= 0) rows.push_back(d.sift.descriptors.row(q));
+      }
+    }
+    cv::Mat all;
+    if (!rows.empty()) cv::vconcat(rows, all);
+    features::VocabularyParams vp;
+    vp.words = params.siftWords;
+    model->vocabularies.push_back(
+        features::VisualVocabulary::learn(all, detail::kTerrainSiftKinds[kind], detail::terrainSiftParams(params), vp));
+  }
+  for (detail::TerrainRegions& r : regions) model->addWords(r);
+  for (std::size_t kind = 0; kind < 2; ++kind)
+    for (std::size_t c = 0; c + 1 < classes; ++c) {
+      std::vector<std::vector<float>> hs;
+      for (std::size_t i = 0; i < regions.size(); ++i)
+        for (int k = 0; k < regions[i].seg.count; ++k)
+          if (labels[i][static_cast<std::size_t>(k)] == static_cast<int>(c) && regions[i].words[kind].hasWords(k))
+            hs.push_back(regions[i].words[kind].histograms.histogram(k));
+      if (!hs.empty()) model->hsv.wordModels[kind][c] = features::histogramModel(hs);
+    }
   model->hsv.models.assign(classes - 1, {});  // "other" has no model
   for (std::size_t c = 0; c + 1 < classes; ++c)
     if (!classHsv[c].empty()) model->hsv.models[c] = features::histogramModel(classHsv[c]);
@@ -186,8 +222,9 @@ TerrainClassifier TerrainClassifier::train(const std::vector<Frame>& frames, con
 TerrainResult TerrainClassifier::classify(const Frame& frame) const {
   const auto start = std::chrono::steady_clock::now();
   TerrainResult out;
-  const detail::TerrainRegions r = detail::terrainRegions(frame, model_->params, model_->with3d, out.timings);
+  detail::TerrainRegions r = detail::terrainRegions(frame, model_->params, model_->with3d, out.timings);
   const auto t0 = std::chrono::steady_clock::now();
+  model_->addWords(r);
   const std::vector<int> cls = model_->predict(detail::terrainFeatureRows(r, model_->hsv, model_->groups));
   out.regions = r.seg.count;
   out.lidarRegions = r.lidarRegions;
@@ -216,6 +253,15 @@ nlohmann::json TerrainClassifier::toDocument() const {
   nlohmann::json hsv = nlohmann::json::object();
   for (std::size_t c = 0; c < m.hsv.models.size(); ++c)
     if (!m.hsv.models[c].empty()) hsv[terrainClassNames()[c]] = m.hsv.models[c];
+  nlohmann::json vocabularies = nlohmann::json::array();
+  for (const features::VisualVocabulary& v : m.vocabularies) vocabularies.push_back(v.toJson());
+  nlohmann::json wordModels = nlohmann::json::object();
+  for (std::size_t kind = 0; kind < m.hsv.wordModels.size(); ++kind) {
+    nlohmann::json perClass = nlohmann::json::object();
+    for (std::size_t c = 0; c < m.hsv.wordModels[kind].size(); ++c)
+      if (!m.hsv.wordModels[kind][c].empty()) perClass[terrainClassNames()[c]] = m.hsv.wordModels[kind][c];
+    wordModels[std::string(features::colourSiftName(detail::kTerrainSiftKinds[kind]))] = perClass;
+  }
   nlohmann::json machines = nlohmann::json::array();
   for (const detail::TerrainMachine& t : m.machines) {
     const ml::Classifier::Files files = t.classifier->toFiles("terrain." + t.className);
@@ -245,6 +291,8 @@ nlohmann::json TerrainClassifier::toDocument() const {
           {"hwogf_dims", m.hwogfDims},
           {"hsv_bins", features::HsvHistogramParams{}.bins()},
           {"hsv_models", hsv},
+          {"vocabularies", vocabularies},
+          {"word_models", wordModels},
           {"classifiers", machines},
           {"selection", selection},
           {"training_regions", m.regions}};
@@ -305,6 +353,24 @@ TerrainClassifier TerrainClassifier::fromDocument(const nlohmann::json& doc, con
       model->hsv.models[static_cast<std::size_t>(it - classes.begin())] = std::move(h);
     }
     model->hsv.build();
+    const nlohmann::json& vocabs = doc.at("vocabularies");
+    if (!vocabs.is_array() || vocabs.size() != 2) throw Error(subject, "vocabularies: expected 2 (rgb-sift, opponent-sift)");
+    model->hsv.wordModels.assign(2, std::vector<std::vector<float>>(classes.size() - 1));
+    for (std::size_t kind = 0; kind < 2; ++kind) {
+      features::VisualVocabulary v = features::VisualVocabulary::fromJson(vocabs[kind], subject);
+      v.requireCompatible(detail::kTerrainSiftKinds[kind], model->params.siftWords, subject);
+      const std::string name(features::colourSiftName(detail::kTerrainSiftKinds[kind]));
+      for (const auto& [cls, values] : doc.at("word_models").at(name).items()) {
+        const auto it = std::find(classes.begin(), classes.end(), cls);
+        if (it == classes.end() || cls == "other") throw Error(subject, "word_models: unknown class '" + cls + "'");
+        auto h = values.get<std::vector<float>>();
+        if (static_cast<int>(h.size()) != v.words())
+          throw Error(subject, "word_models." + name + "." + cls + " has " + std::to_string(h.size()) +
+                                   " bins, the vocabulary " + std::to_string(v.words()) + " words");
+        model->hsv.wordModels[kind][static_cast<std::size_t>(it - classes.begin())] = std::move(h);
+      }
+      model->vocabularies.push_back(std::move(v));
+    }
     int width = 0;
     for (const std::string& g : model->groups) width += static_cast<int>(detail::groupFeatureNames(g, model->hwogfDims).size());
     for (const nlohmann::json& c : doc.at("classifiers")) {

@@ -10,6 +10,7 @@
 
 #include "sylva/core/segmentation.hpp"
 #include "sylva/features/color.hpp"
+#include "sylva/features/visual_words.hpp"
 #include "sylva/terrain/terrain_classifier.hpp"
 
 namespace sylva::terrain::detail {
@@ -26,7 +27,14 @@ struct TerrainRegions {
   std::vector<float> hwogf;  // count x hwogfDims
   int hwogfDims = 0;
   std::vector<std::int32_t> regionOfPoint;  // per scan point, -1 = not visible
+  std::vector<features::RegionDescriptors> sift;       // [0] RGB-SIFT, [1] opponent-SIFT
+  std::vector<features::RegionWordHistograms> words;   // per kind, once a vocabulary is known
 };
+
+// The two SIFT kinds in group order.
+inline constexpr features::ColourSiftKind kTerrainSiftKinds[2] = {features::ColourSiftKind::Rgb,
+                                                                  features::ColourSiftKind::Opponent};
+features::DenseSiftParams terrainSiftParams(const TerrainParams& params);
 
 TerrainRegions terrainRegions(const Frame& frame, const TerrainParams& params, bool with3d, StageTimings& timings);
 
@@ -35,6 +43,7 @@ struct ClassHistogramModels {
   std::vector<std::vector<float>> models;
   std::vector<features::QuadraticFormDistance> quadratic;  // parallel to the non-empty models
   std::vector<int> classOfQuadratic;
+  std::vector<std::vector<std::vector<float>>> wordModels;  // [kind][class], empty = no model
   void build();  // quadratic distances from models
 };
 

@@ -53,6 +53,8 @@ const ParamTable<TerrainParams>& TerrainParams::table() {
                 "support radius of the local point statistics (m)")
           .real("groundCellM", &P::groundCellM, Bounds::above(0), "ground search cell for height above ground (m)")
           .integer("gsfReach", &P::gsfReach, Bounds::between(1, 16), "fitting-plane offsets k = -reach..reach")
+          .integer("siftWords", &P::siftWords, Bounds::between(2, 4096), "visual vocabulary size per SIFT kind")
+          .integer("siftStep", &P::siftStep, Bounds::between(2, 64), "dense SIFT grid step (pixels)")
           .integer("selectionFolds", &P::selectionFolds, Bounds::between(2, 10), "CV folds of the forward selection")
           .integer("maxSelectionRegions", &P::maxSelectionRegions, Bounds::between(50, 100000),
                    "regions drawn for the forward selection")
@@ -63,8 +65,8 @@ const ParamTable<TerrainParams>& TerrainParams::table() {
 void TerrainParams::validate(const std::string& prefix) const { table().validate(*this, prefix); }
 
 std::vector<std::string> terrainFeatureGroups(bool with3d) {
-  if (with3d) return {"lps", "gsf", "height", "hi", "hq", "hwogf"};
-  return {"hi", "hq", "hwogf"};
+  if (with3d) return {"lps", "gsf", "height", "hi", "hq", "hwogf", "rgb_sift", "opponent_sift"};
+  return {"hi", "hq", "hwogf", "rgb_sift", "opponent_sift"};
 }
 
 namespace detail {
@@ -83,7 +85,7 @@ std::vector<std::string> groupFeatureNames(const std::string& group, int hwogfDi
   if (group == "lps") return {"scatter_share", "linear_share", "surface_share", "lidar_density"};
   if (group == "gsf") return {"mu_gsf", "sigma_gsf"};
   if (group == "height") return {"height_above_ground", "elevation"};
-  if (group == "hi" || group == "hq") {
+  if (group == "hi" || group == "hq" || group == "rgb_sift" || group == "opponent_sift") {
     std::vector<std::string> out;
     for (const std::string& c : terrainClassNames())
       if (c != "other") out.push_back(group + "_" + c);
@@ -137,6 +139,18 @@ cv::Mat terrainFeatureRows(const TerrainRegions& r, const ClassHistogramModels& 
             row[j] = static_cast<float>(models.quadratic[static_cast<std::size_t>(it - models.classOfQuadratic.begin())](
                 r.hsv.row(k)));
           }
+        }
+      } else if (g == "rgb_sift" || g == "opponent_sift") {
+        const std::size_t kind = g == "rgb_sift" ? 0 : 1;
+        const features::RegionWordHistograms& w = r.words.at(kind);
+        for (int c = 0; c < modelled; ++c, ++j) {
+          const auto& m = models.wordModels.at(kind)[static_cast<std::size_t>(c)];
+          if (m.empty()) {
+            row[j] = 0.0f;
+            continue;
+          }
+          if (!w.hasWords(k)) continue;
+          row[j] = static_cast<float>(features::histogramIntersection(w.histograms.row(k), m.data(), w.histograms.bins));
         }
       } else {  // hwogf
         for (int d = 0; d < r.hwogfDims; ++d) row[j++] = r.hwogf[u * static_cast<std::size_t>(r.hwogfDims) + static_cast<std::size_t>(d)];

@@ -189,6 +189,12 @@ void lidarStatistics(const Frame& frame, const vegetation::CameraLidarRegions& b
 
 }  // namespace
 
+features::DenseSiftParams terrainSiftParams(const TerrainParams& p) {
+  features::DenseSiftParams s;
+  s.step = p.siftStep;
+  return s;
+}
+
 TerrainRegions terrainRegions(const Frame& frame, const TerrainParams& p, bool with3d, StageTimings& timings) {
   if (frame.camera() == nullptr) throw Error(frame.id, "terrain classification needs a camera image");
   const MultispectralImage& image = frame.camera()->image;
@@ -248,6 +254,9 @@ TerrainRegions terrainRegions(const Frame& frame, const TerrainParams& p, bool w
   r.hwogf = features::hwogf(features::textureGray(image), r.seg, features::HwogfParams{});
   r.hwogfDims = r.seg.count > 0 ? static_cast<int>(r.hwogf.size() / n) : 2 * features::GaborBankParams{}.scales;
   lap("texture");
+  for (features::ColourSiftKind kind : kTerrainSiftKinds)
+    r.sift.push_back(features::regionColourSift(image, r.seg, kind, terrainSiftParams(p)));
+  lap("sift");
   return r;
 }
 

@@ -3,7 +3,8 @@
 // other clips' parts (frames at least 30 s from every training frame of their clip). Asserted: per-class IoU
 // floors for sky, vegetation and road and a mean IoU well above what a majority guess gives (0 for
 // every class but road), and the model document round trip
-// (same predictions) and its refusals (other classes, other HSV bin count, another format).
+// (same predictions, so the SIFT vocabularies round-trip) and its refusals (other classes, other
+// HSV bin count, another vocabulary size, another format).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -128,6 +129,18 @@ TEST(TerrainCamVid, TwoDimensionalPathBeatsFloorsAndRoundTrips) {
     EXPECT_NE(std::string(e.what()).find("100"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("240"), std::string::npos) << e.what();
   }
+  // A model whose vocabulary size is not its parameters' (another vocabulary) is refused, naming both.
+  nlohmann::json vocab = doc;
+  vocab["params"]["siftWords"] = 100;
+  try {
+    (void)TerrainClassifier::fromDocument(vocab, "m.json");
+    ADD_FAILURE() << "other vocabulary size accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("200"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("100"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(doc["vocabularies"].size(), 2u);
+  EXPECT_EQ(doc["vocabularies"][0]["words"], 200);
   nlohmann::json fusion = doc;
   fusion["format"] = "sylva-fusion-model";
   EXPECT_THROW((void)TerrainClassifier::fromDocument(fusion, "m.json"), Error);
@@ -146,8 +159,9 @@ TEST(TerrainParams, ValidateNamesTheField) {
     EXPECT_NE(std::string(e.what()).find("terrain.blockPx"), std::string::npos) << e.what();
   }
   EXPECT_EQ(terrainClassNames().size(), 7u);
-  EXPECT_EQ(terrainFeatureGroups(true).size(), 6u);
-  EXPECT_EQ(terrainFeatureGroups(false), (std::vector<std::string>{"hi", "hq", "hwogf"}));
+  EXPECT_EQ(terrainFeatureGroups(true).size(), 8u);
+  EXPECT_EQ(terrainFeatureGroups(false),
+            (std::vector<std::string>{"hi", "hq", "hwogf", "rgb_sift", "opponent_sift"}));
 }
 
 }  // namespace

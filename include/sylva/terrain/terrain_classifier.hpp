@@ -34,7 +34,12 @@
 //            a class without training regions: a constant column)
 //     hq     quadratic distance d_q (eq. 9.12-9.13) to the same per-class models
 //     hwogf  HWoGF (features/texture.hpp), [LL_1, D_1, ...] per scale
-//   2D-only models (no scan, or blocks) use hi, hq, hwogf.
+//     rgb_sift, opponent_sift  bags of visual words (features/visual_words.hpp: dense colour SIFT,
+//            step siftStep, a k = siftWords vocabulary per kind learned by k-means on the
+//            descriptors of the training regions and stored in the model): the histogram
+//            intersection of the region's word histogram with each class's mean word histogram
+//            (one column per class; NaN for a region without a keypoint)
+//   2D-only models (no scan, or blocks) use hi, hq, hwogf, rgb_sift, opponent_sift.
 // - Training truth (TerrainTruth, one per frame): per-pixel class indices (CV_8UC1, 255 = not
 //   counted) and/or per-point class indices (-1 = not counted). A region's label is the majority
 //   class of its counted pixels when more than half of its pixels are counted, else (no pixel
@@ -52,10 +57,11 @@
 //   Classes without a training region are not learned and never predicted.
 // - Model document: toDocument() is one JSON object {"format": "sylva-terrain-model", "version": 1,
 //   "method": "terrain", "params", "classes", "trained_classes", "uses_3d", "features", "groups",
-//   "hsv_models", "classifiers": [{"class", "groups", "grid_search", "sidecar", "model"}],
+//   "hsv_models", "vocabularies", "word_models", "classifiers": [{"class", "groups", "grid_search", "sidecar", "model"}],
 //   "selection", "training_regions"}. fromDocument refuses another format, a damaged document, a
 //   model whose class list differs from terrainClassNames() or whose HSV models have another bin
-//   count than 20:4:3 (sylva::Error(subject, ...) naming both).
+//   count than 20:4:3, or a vocabulary of another kind or size than params.siftWords
+//   (sylva::Error(subject, ...) naming both).
 // - classify() is const and thread-safe. Errors: sylva::Error naming the frame for missing parts,
 //   sylva::Error("terrain.<field>") for bad params.
 #pragma once
@@ -102,6 +108,8 @@ struct TerrainParams {
   double neighbourRadiusM = 0.5;       // local point statistics support
   double groundCellM = 2.0;            // ground search radius for height_above_ground
   int gsfReach = 3;                    // k = -3..3, §9.4.2.1
+  int siftWords = 200;                 // visual vocabulary size k per SIFT kind
+  int siftStep = 8;                    // dense SIFT grid step (pixels)
   int selectionFolds = 3;
   int maxSelectionRegions = 1500;
   ml::GridSearchParams grid{{-1, 11, 2}, {-7, 3, 2}, 3, 1, ml::CvMetric::BalancedAccuracy, true};
@@ -110,7 +118,8 @@ struct TerrainParams {
   void validate(const std::string& prefix = "terrain") const;
 };
 
-// The feature groups, in column order: "lps", "gsf", "height", "hi", "hq", "hwogf".
+// The feature groups, in column order: "lps", "gsf", "height", "hi", "hq", "hwogf", "rgb_sift",
+// "opponent_sift" (the first three only with3d).
 std::vector<std::string> terrainFeatureGroups(bool with3d);
 
 struct TerrainTruth {
