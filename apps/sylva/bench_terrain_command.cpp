@@ -5,8 +5,12 @@
 //
 // Prints ONE JSON object (with --json):
 //   {"stage": "terrain", "learner", "item", "width", "height", "points", "threads", "repeat",
-//    "median_ms", "median_cpu_ms", "stages": {name: median ms}, "regions", "lidar_regions"}
-// The reference in the same run is the same model's region step alone ("stages").
+//    "median_ms", "median_cpu_ms", "stages": {name: median ms}, "regions", "lidar_regions",
+//    "reference": {"name", "median_ms", "median_cpu_ms"}, "total_vs_reference"}
+// The reference in the same run: the fusion classifier's region step alone on the same frame
+// (vegetation/camera_lidar_regions.hpp with the model's segmentation parameters; for a 2D-only
+// model, the image-only FH segmentation is not separable and the reference is the HSV binning of
+// the image), so the terrain cost is read as a multiple of the ch. 4 pipeline's first stage.
 // Every timed call runs once untimed first (bench_timing.hpp). Reading the frame is not timed.
 #include <opencv2/core/utility.hpp>
 
@@ -22,6 +26,8 @@
 #include "cli_util.hpp"
 #include "command.hpp"
 #include "sylva/core/error.hpp"
+#include "sylva/features/color.hpp"
+#include "sylva/vegetation/camera_lidar_regions.hpp"
 #include "fusion_support.hpp"
 #include "terrain_support.hpp"
 
@@ -58,6 +64,18 @@ void runBenchTerrain(const BenchTerrainOptions& o) {
     for (const StageTiming& s : r.timings.stages())
       if (s.ms) stageMs[s.name].push_back(*s.ms);
   });
+  const terrain::TerrainParams& tp = model.params();
+  const vegetation::CameraLidarRegionParams rp{tp.segmentationSigma, tp.segmentationK, tp.minSizeFraction,
+                                               tp.segmentationPyramid, tp.colourWeight};
+  const bool lidarReference = model.uses3d();
+  const Timing reference = medianTiming(o.repeat, [&] {
+    if (lidarReference) {
+      StageTimings ignored;
+      (void)vegetation::cameraLidarRegions(frame, rp, ignored);
+    } else {
+      (void)features::hsvBins(frame.camera()->image, features::HsvHistogramParams{});
+    }
+  });
   nlohmann::json stages = nlohmann::json::object();
   for (auto& [name, v] : stageMs) stages[name] = median(v);
   const cv::Size size = frame.camera()->image.size();
@@ -74,7 +92,12 @@ void runBenchTerrain(const BenchTerrainOptions& o) {
                             {"median_cpu_ms", total.cpuMs},
                             {"stages", stages},
                             {"regions", regions},
-                            {"lidar_regions", lidarRegions}};
+                            {"lidar_regions", lidarRegions},
+                            {"reference",
+                             {{"name", lidarReference ? "camera_lidar_regions" : "hsv_bins"},
+                              {"median_ms", reference.wallMs},
+                              {"median_cpu_ms", reference.cpuMs}}},
+                            {"total_vs_reference", reference.cpuMs > 0 ? total.cpuMs / reference.cpuMs : 0.0}};
   if (o.json) {
     std::printf("%s\n", j.dump().c_str());
   } else {
@@ -82,6 +105,8 @@ void runBenchTerrain(const BenchTerrainOptions& o) {
                 terrain::toString(model.params().learner), size.width, size.height, points, threads, total.wallMs,
                 total.cpuMs, regions, lidarRegions);
     for (auto& [name, v] : stages.items()) std::printf("  %-13s %8.2f ms\n", name.c_str(), v.get<double>());
+    std::printf("  reference: %s %.2f ms (CPU %.2f ms)\n", lidarReference ? "camera + lidar regions" : "HSV bins",
+                reference.wallMs, reference.cpuMs);
   }
   std::fflush(stdout);
 }

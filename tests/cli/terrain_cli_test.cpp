@@ -68,6 +68,7 @@ TEST_F(TerrainCli, TrainClassifyEvalBenchAndBadInput) {
   const nlohmann::json bench = nlohmann::json::parse(r.out);
   EXPECT_EQ(bench["stage"], "terrain");
   EXPECT_GT(bench["median_ms"].get<double>(), 0);
+  EXPECT_EQ(bench["reference"]["name"], "camera_lidar_regions");
 
   // Another kind of model file is refused, naming it; nothing is written.
   const std::string notTerrain = path("other.json");
