@@ -371,8 +371,6 @@ TerrainClassifier TerrainClassifier::fromDocument(const nlohmann::json& doc, con
       }
       model->vocabularies.push_back(std::move(v));
     }
-    int width = 0;
-    for (const std::string& g : model->groups) width += static_cast<int>(detail::groupFeatureNames(g, model->hwogfDims).size());
     for (const nlohmann::json& c : doc.at("classifiers")) {
       detail::TerrainMachine m;
       m.className = c.at("class").get<std::string>();
@@ -388,7 +386,6 @@ TerrainClassifier TerrainClassifier::fromDocument(const nlohmann::json& doc, con
                                  " features, its groups give " + std::to_string(m.columns.size()));
       model->machines.push_back(std::move(m));
     }
-    (void)width;
     if (model->machines.empty()) throw Error(subject, "the model holds no classifier");
     if (model->params.learner != TerrainLearner::OneVsAll &&
         model->machines.front().classifier->classCount() != static_cast<int>(model->trained.size()))

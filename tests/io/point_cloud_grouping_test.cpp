@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 
 TEST(Grouping, EmbeddedCopiesAreIdenticalToTheFiles) {
   const auto names = builtinGroupingNames();
-  ASSERT_EQ(names.size(), 6u);
+  ASSERT_EQ(names.size(), 10u);
   for (const std::string& n : names) {
     const fs::path file = test::sourceDir() / "data" / "groupings" / builtinGroupingFile(n);
     ASSERT_TRUE(fs::exists(file)) << file;
@@ -146,7 +146,7 @@ TEST(Grouping, EveryRellisIdIsMappedOrIgnored) {
   }
   ASSERT_EQ(ids.size(), 20u);
   for (std::uint32_t raw : readLabelFile(dir / "000104.label")) ids.insert(semanticId(raw));
-  for (const char* g : {"rellis-structure", "rellis-munoz"}) {
+  for (const char* g : {"rellis-structure", "rellis-munoz", "rellis-terrain"}) {
     const LabelGrouping grouping = builtinGrouping(g);
     for (std::uint32_t id : ids)
       EXPECT_NE(grouping.classOf(id), LabelGrouping::kUnmapped) << g << " lacks id " << id;

@@ -151,7 +151,7 @@ struct ClassSelection {
 
 class TerrainClassifier {
  public:
-  // truths[i] belongs to frames[i]. progress (optional) is told each stage by name.
+  // truths[i] belongs to frames[i]; frames either all have a scan (2D + 3D model) or none (2D only).
   static TerrainClassifier train(const std::vector<Frame>& frames, const std::vector<TerrainTruth>& truths,
                                  const TerrainParams& params = {});
   TerrainResult classify(const Frame& frame) const;
