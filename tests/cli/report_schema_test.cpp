@@ -91,6 +91,15 @@ TEST_F(ReportSchema, EveryCommandWritesTheSchema) {
   c.check(path("synth/report.json"), "synth");
   ok(run({"synth", "scene", "--preset", "campus", "--sensors", "camera", "--size", "48x32", "--out", path("scene"), "-q"}));
   c.check(path("scene/report.json"), "synth scene");
+  // The camera-only scene takes the terrain classifier's 2D-only path (a tiny vocabulary: 24 keypoints).
+  ok(run({"train", "terrain", "--dataset", "sim:" + path("scene"), "--classifier", "multiclass", "--set",
+          "terrain.siftWords=8", "--set", "terrain.grid.log2C.end=1", "--set", "terrain.grid.log2Gamma.end=-5",
+          "--out", path("terrain.json"), "-q"}));
+  ok(run({"classify", "terrain", "--model", path("terrain.json"), "--dataset", "sim:" + path("scene"), "--out",
+          path("terrain"), "-q"}));
+  c.check(path("terrain/report.json"), "classify terrain");
+  ok(run({"eval", "terrain", "--dataset", "sim:" + path("scene"), "--pred", path("terrain"), "-q"}));
+  c.check(path("terrain/eval.json"), "eval terrain");
   ok(run({"relight", "--dataset", ds, "--effects", "under,shadow", "--out", path("relit"), "-q"}));
   c.check(path("relit/report.json"), "relight");
   ok(run({"demo", "--size", "48x32", "--out", path("demo"), "-q"}));
