@@ -19,6 +19,8 @@ constexpr const char* kVocabularyDocumentKind = "sylva-visual-vocabulary";
 constexpr int kVocabularyDocumentVersion = 1;
 // Rows per assignment block: fixed, so each row's arithmetic is the same for any thread count.
 constexpr int kAssignBlockRows = 256;
+// Learned centres are stored as multiples of 1 / kCentreQuantum (see learn()).
+constexpr double kCentreQuantum = 16.0;
 
 void requireDescriptorMatrix(const cv::Mat& m, const std::string& subject) {
   if (m.type() != CV_32FC1 || m.cols != kColourSiftLength)
@@ -99,6 +101,14 @@ VisualVocabulary VisualVocabulary::learn(const cv::Mat& descriptors, ColourSiftK
     cv::kmeans(sample, params.words, labels,
                cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, params.iterations, params.epsilon), 1,
                cv::KMEANS_PP_CENTERS, centres);
+  }
+  // Multiples of 1/16: the shortest decimal form of every value has at most 4 decimals, so the
+  // model document is ~3x smaller than with the floats' 17-digit forms; a centre moves by at most
+  // 1/32 per value on a 0..255 scale.
+  centres.convertTo(centres, CV_32F, kCentreQuantum);
+  for (int j = 0; j < centres.rows; ++j) {
+    float* row = centres.ptr<float>(j);
+    for (int t = 0; t < centres.cols; ++t) row[t] = std::nearbyint(row[t]) / static_cast<float>(kCentreQuantum);
   }
   return VisualVocabulary(centres, kind, sift);
 }

@@ -239,6 +239,11 @@ TEST(VisualVocabulary, JsonRoundTripIsExact) {
   ASSERT_EQ(back.centres().size(), v.centres().size());
   EXPECT_EQ(cv::norm(back.centres(), v.centres(), cv::NORM_INF), 0.0);
   EXPECT_EQ(back.toJson().dump(), doc.dump());
+  // Learned centres are multiples of 1/16 (short decimals in the document).
+  cv::Mat sixteenths = v.centres() * 16.0, rounded;
+  sixteenths.convertTo(rounded, CV_32S);
+  rounded.convertTo(rounded, CV_32F);
+  EXPECT_EQ(cv::norm(sixteenths, rounded, cv::NORM_INF), 0.0);
 }
 
 std::string errorOf(const std::function<void()>& f) {

@@ -39,12 +39,13 @@
 //   0.2, renormalised, scaled to [0, 255]; a flat patch gives 128 zeros).
 // - VisualVocabulary: k centres (words) learned by cv::kmeans (k-means++ init, cv::RNG seeded with
 //   params.seed, one attempt) on at most params.maxDescriptors rows (an evenly strided subset when
-//   there are more, deterministic). Learning needs rows ≥ k (else
-//   sylva::Error("vocabulary.words", ...)). The caller's cv::theRNG() state is
+//   there are more, deterministic); the learned centres are rounded to multiples of 1/16 (SIFT
+//   values span 0..255, so ≤ 1/32 per value; it keeps the document's decimals short). Learning
+//   needs rows ≥ k (else sylva::Error("vocabulary.words", ...)). The caller's cv::theRNG() state is
 //   restored afterwards.
 //   assign(): index of the nearest centre in squared Euclidean distance, computed as
 //   |c|² - 2·d·c (|d|² is constant per row) with a float matrix product over fixed blocks of 256
-//   rows; ties and sub-rounding near-ties go to the lower index. Exact nearest up to float
+//   rows; exact ties go to the lower index. Exact nearest up to float
 //   rounding of the product (the naive per-pair distance, assignNaive(), is the reference).
 // - Model document (nlohmann::json), stored with the classifier that uses the vocabulary:
 //     {"kind": "sylva-visual-vocabulary", "version": 1, "descriptor": "rgb-sift"|"opponent-sift",
@@ -94,10 +95,11 @@ inline constexpr int kSiftLength = 128;                     // one channel's SIF
 inline constexpr int kColourSiftLength = 3 * kSiftLength;   // RGB-SIFT and opponent-SIFT
 
 struct DenseSiftParams {
-  // Step 8 and a 16-px patch (4-px cells, σ = 1.33: the usual dense-SIFT bin size) are the
-  // measured choice: on CamVid larger patches (24–48 px) or denser grids (step 6) separated no
-  // class pair better beyond the run-to-run spread, and cost 1.5–3× the time; step 12 lost on
-  // tree vs building. docs/methods.md "visual words (ch. 9)" has the sweep.
+  // Step 8 and a 16-px patch (4-px cells, σ = 1.33: the usual dense-SIFT bin size), measured
+  // on CamVid (docs/methods.md "visual words (ch. 9)"): with k = 200 it gives the best mean
+  // separation of the sweep for both kinds (0.784 / 0.764, the latter tied with 24 px) at the lowest descriptor cost but one;
+  // larger patches (24–48 px) cost 1.5–3× the time and helped only RGB-SIFT at k = 100 (up to
+  // +0.03 mean at 36 px, step 12); step 12 with a 24-px patch is cheaper and the worst setting.
   int step = 8;             // grid step (pixels)
   double patchSize = 16.0;  // side of the descriptor's 4 × 4-cell support (pixels); σ = patchSize/12
   void validate() const;    // throws sylva::Error naming the field ("sift.step", ...)
