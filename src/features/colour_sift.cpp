@@ -71,12 +71,18 @@ std::vector<cv::Mat> colourSiftChannels(const MultispectralImage& image, ColourS
 ColourSiftDescriptors colourSift(const MultispectralImage& image, ColourSiftKind kind,
                                  const std::vector<cv::Point2f>& points, const DenseSiftParams& params) {
   params.validate();
+  const std::vector<cv::Mat> channels = colourSiftChannels(image, kind);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const cv::Point2f& p = points[i];
+    if (!(p.x >= 0.0f && p.y >= 0.0f && p.x <= static_cast<float>(image.cols() - 1) && p.y <= static_cast<float>(image.rows() - 1)))
+      throw Error("keypoints", "point " + std::to_string(i) + " (" + std::to_string(p.x) + ", " + std::to_string(p.y) +
+                                   ") is outside the " + std::to_string(image.cols()) + " x " + std::to_string(image.rows()) + " image");
+  }
   ColourSiftDescriptors out;
   out.kind = kind;
   out.points = points;
   out.descriptors = cv::Mat::zeros(static_cast<int>(points.size()), kColourSiftLength, CV_32F);
   if (points.empty()) return out;
-  const std::vector<cv::Mat> channels = colourSiftChannels(image, kind);
 
   // Upright keypoints of size 2σ = patchSize/6 at octave 0, layer 0 (the packed octave field 0):
   // cv::SIFT then builds only the first octave and describes each point on its σ = 1.6 layer.

@@ -101,6 +101,15 @@ double l1Distance(const float* a, const float* b, int n) {
   return d;
 }
 
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const sylva::Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
 TEST(ColourSift, DenseGridStartsAtHalfAStepAndCoversTheImage) {
   const DenseSiftParams p{8, 24.0};
   const auto grid = denseSiftGrid(cv::Size(640, 480), p);
@@ -129,6 +138,19 @@ TEST(ColourSift, OpponentChannelsFollowEq914MappedOntoEightBits) {
   noBlue.setBand(Band::Red, one);
   noBlue.setBand(Band::Green, one);
   EXPECT_THROW(colourSiftChannels(noBlue, ColourSiftKind::Rgb), sylva::Error);
+}
+
+TEST(ColourSift, PointsOutsideTheImageAndMissingBandsAreRefused) {
+  const MultispectralImage image = texturedColourImage(cv::Size(32, 24), 8);
+  const DenseSiftParams p;
+  EXPECT_NO_THROW(colourSift(image, ColourSiftKind::Rgb, {cv::Point2f(0, 0), cv::Point2f(31, 23)}, p));
+  EXPECT_NE(errorOf([&] { colourSift(image, ColourSiftKind::Rgb, {cv::Point2f(3, 3), cv::Point2f(32, 5)}, p); })
+                .find("keypoints: point 1 (32.000000, 5.000000) is outside the 32 x 24 image"),
+            std::string::npos);
+  EXPECT_THROW(colourSift(image, ColourSiftKind::Rgb, {cv::Point2f(std::nanf(""), 3)}, p), sylva::Error);
+  EXPECT_THROW(colourSift(image, ColourSiftKind::Opponent, {cv::Point2f(-1, 3)}, p), sylva::Error);
+  // An empty image has no bands: refused like any image without red, green and blue.
+  EXPECT_THROW(colourSift(MultispectralImage(), ColourSiftKind::Rgb, p), sylva::Error);
 }
 
 TEST(ColourSift, DescriptorsAre384WideAndAFlatPatchGivesZeros) {
@@ -244,15 +266,6 @@ TEST(VisualVocabulary, JsonRoundTripIsExact) {
   sixteenths.convertTo(rounded, CV_32S);
   rounded.convertTo(rounded, CV_32F);
   EXPECT_EQ(cv::norm(sixteenths, rounded, cv::NORM_INF), 0.0);
-}
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const sylva::Error& e) {
-    return e.what();
-  }
-  return "no error";
 }
 
 TEST(VisualVocabulary, MismatchedOrBrokenDocumentsAreRefusedNamingBoth) {

@@ -11,7 +11,9 @@
 //                    O1 = (R - G)/√2        → 127.5 + 127.5·(R - G)
 //                    O2 = (R + G - 2B)/√6   → 127.5 + 63.75·(R + G - 2B)
 //                    O3 = (R + G + B)/√3    → 85·(R + G + B)
-//   (each map sends the channel's full range onto [0, 255] and rounds). NaN pixels read as 0.
+//   (each map sends the channel's full range onto [0, 255] and rounds). A NaN pixel gives 0 in
+//   every channel computed from it. validMask() is not consulted: invalid pixels belong to no
+//   region (label -1) in the caller's segmentation, and keypoints there count for no region.
 //   SIFT is a function of the channel's gradients, normalised per descriptor, so an affine map of a
 //   channel changes its 128 values only through rounding; the maps above therefore are no choice.
 // - Invariance (van de Sande et al. 2010, Table 1), exact up to 8-bit rounding and saturation:
@@ -118,7 +120,9 @@ struct ColourSiftDescriptors {
   cv::Mat descriptors;              // CV_32FC1, points.size() × kColourSiftLength
 };
 
-// Descriptors at the given points (any order; kept) with the support of params.patchSize.
+// Descriptors at the given points (any order; kept) with the support of params.patchSize. Every
+// point must lie in [0, cols - 1] × [0, rows - 1] (sylva::Error("keypoints", ...) names the first
+// that does not; NaN included).
 ColourSiftDescriptors colourSift(const MultispectralImage& image, ColourSiftKind kind,
                                  const std::vector<cv::Point2f>& points, const DenseSiftParams& params);
 // Descriptors at denseSiftGrid(image.size(), params).
