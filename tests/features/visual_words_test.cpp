@@ -56,7 +56,7 @@ MultispectralImage texturedColourImage(cv::Size size, std::uint64_t seed) {
                          smoothNoise(size, 2.5, 0.15, 0.85, seed + 2));
 }
 
-MultispectralImage scaled(const MultispectralImage& image, double gainR, double gainG, double gainB) {
+MultispectralImage withChannelGains(const MultispectralImage& image, double gainR, double gainG, double gainB) {
   return imageFromPlanes(image.band(Band::Red) * gainR, image.band(Band::Green) * gainG, image.band(Band::Blue) * gainB);
 }
 
@@ -171,8 +171,8 @@ TEST(ColourSift, GlobalGainInvarianceAndOpponentColourSensitivity) {
   const MultispectralImage base = texturedColourImage(size, 11);
   const auto points = interiorGrid(size, 20, 10);
   const DenseSiftParams p{8, 24.0};
-  const MultispectralImage darker = scaled(base, 0.6, 0.6, 0.6);
-  const MultispectralImage tinted = scaled(base, 0.4, 1.0, 0.7);
+  const MultispectralImage darker = withChannelGains(base, 0.6, 0.6, 0.6);
+  const MultispectralImage tinted = withChannelGains(base, 0.4, 1.0, 0.7);
   for (const ColourSiftKind kind : {ColourSiftKind::Rgb, ColourSiftKind::Opponent}) {
     const cv::Mat a = colourSift(base, kind, points, p).descriptors;
     const cv::Mat b = colourSift(darker, kind, points, p).descriptors;
