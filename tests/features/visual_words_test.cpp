@@ -308,6 +308,19 @@ TEST(VisualVocabulary, LearningRefusesBadInput) {
   EXPECT_THROW(vp.validate(), sylva::Error);
 }
 
+// A training set of identical descriptors (e.g. only flat sky) has fewer distinct rows than k:
+// learning still gives k finite centres, all at that descriptor, and every row gets word 0.
+TEST(VisualVocabulary, IdenticalDescriptorsGiveFiniteCentres) {
+  VocabularyParams vp;
+  vp.words = 8;
+  const cv::Mat same(40, kColourSiftLength, CV_32F, cv::Scalar(3.0));
+  const VisualVocabulary v = VisualVocabulary::learn(same, ColourSiftKind::Rgb, DenseSiftParams{}, vp);
+  ASSERT_EQ(v.words(), 8);
+  EXPECT_TRUE(cv::checkRange(v.centres()));
+  EXPECT_EQ(cv::norm(v.centres(), cv::Mat(8, kColourSiftLength, CV_32F, cv::Scalar(3.0)), cv::NORM_INF), 0.0);
+  for (const int w : v.assign(same)) EXPECT_EQ(w, 0);
+}
+
 // The blocked matrix-product assignment is the nearest centre: equal to the per-pair reference,
 // or — where float rounding of |c|² - 2 d·c flips a near-tie — a centre at the same distance.
 TEST(VisualVocabulary, AssignmentIsTheNearestWord) {
