@@ -56,7 +56,7 @@ MultispectralImage texturedColourImage(cv::Size size, std::uint64_t seed) {
                          smoothNoise(size, 2.5, 0.15, 0.85, seed + 2));
 }
 
-MultispectralImage scaled(const MultispectralImage& image, double gainR, double gainG, double gainB) {
+MultispectralImage withChannelGains(const MultispectralImage& image, double gainR, double gainG, double gainB) {
   return imageFromPlanes(image.band(Band::Red) * gainR, image.band(Band::Green) * gainG, image.band(Band::Blue) * gainB);
 }
 
@@ -101,6 +101,15 @@ double l1Distance(const float* a, const float* b, int n) {
   return d;
 }
 
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const sylva::Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
 TEST(ColourSift, DenseGridStartsAtHalfAStepAndCoversTheImage) {
   const DenseSiftParams p{8, 24.0};
   const auto grid = denseSiftGrid(cv::Size(640, 480), p);
@@ -131,6 +140,19 @@ TEST(ColourSift, OpponentChannelsFollowEq914MappedOntoEightBits) {
   EXPECT_THROW(colourSiftChannels(noBlue, ColourSiftKind::Rgb), sylva::Error);
 }
 
+TEST(ColourSift, PointsOutsideTheImageAndMissingBandsAreRefused) {
+  const MultispectralImage image = texturedColourImage(cv::Size(32, 24), 8);
+  const DenseSiftParams p;
+  EXPECT_NO_THROW(colourSift(image, ColourSiftKind::Rgb, {cv::Point2f(0, 0), cv::Point2f(31, 23)}, p));
+  EXPECT_NE(errorOf([&] { colourSift(image, ColourSiftKind::Rgb, {cv::Point2f(3, 3), cv::Point2f(32, 5)}, p); })
+                .find("keypoints: point 1 (32.000000, 5.000000) is outside the 32 x 24 image"),
+            std::string::npos);
+  EXPECT_THROW(colourSift(image, ColourSiftKind::Rgb, {cv::Point2f(std::nanf(""), 3)}, p), sylva::Error);
+  EXPECT_THROW(colourSift(image, ColourSiftKind::Opponent, {cv::Point2f(-1, 3)}, p), sylva::Error);
+  // An empty image has no bands: refused like any image without red, green and blue.
+  EXPECT_THROW(colourSift(MultispectralImage(), ColourSiftKind::Rgb, p), sylva::Error);
+}
+
 TEST(ColourSift, DescriptorsAre384WideAndAFlatPatchGivesZeros) {
   const cv::Mat grey(64, 64, CV_32F, cv::Scalar(0.4));
   const auto flat = colourSift(imageFromPlanes(grey, grey, grey), ColourSiftKind::Opponent, DenseSiftParams{});
@@ -149,8 +171,8 @@ TEST(ColourSift, GlobalGainInvarianceAndOpponentColourSensitivity) {
   const MultispectralImage base = texturedColourImage(size, 11);
   const auto points = interiorGrid(size, 20, 10);
   const DenseSiftParams p{8, 24.0};
-  const MultispectralImage darker = scaled(base, 0.6, 0.6, 0.6);
-  const MultispectralImage tinted = scaled(base, 0.4, 1.0, 0.7);
+  const MultispectralImage darker = withChannelGains(base, 0.6, 0.6, 0.6);
+  const MultispectralImage tinted = withChannelGains(base, 0.4, 1.0, 0.7);
   for (const ColourSiftKind kind : {ColourSiftKind::Rgb, ColourSiftKind::Opponent}) {
     const cv::Mat a = colourSift(base, kind, points, p).descriptors;
     const cv::Mat b = colourSift(darker, kind, points, p).descriptors;
@@ -239,15 +261,11 @@ TEST(VisualVocabulary, JsonRoundTripIsExact) {
   ASSERT_EQ(back.centres().size(), v.centres().size());
   EXPECT_EQ(cv::norm(back.centres(), v.centres(), cv::NORM_INF), 0.0);
   EXPECT_EQ(back.toJson().dump(), doc.dump());
-}
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const sylva::Error& e) {
-    return e.what();
-  }
-  return "no error";
+  // Learned centres are multiples of 1/16 (short decimals in the document).
+  cv::Mat sixteenths = v.centres() * 16.0, rounded;
+  sixteenths.convertTo(rounded, CV_32S);
+  rounded.convertTo(rounded, CV_32F);
+  EXPECT_EQ(cv::norm(sixteenths, rounded, cv::NORM_INF), 0.0);
 }
 
 TEST(VisualVocabulary, MismatchedOrBrokenDocumentsAreRefusedNamingBoth) {
@@ -288,6 +306,19 @@ TEST(VisualVocabulary, LearningRefusesBadInput) {
   EXPECT_THROW(VisualVocabulary::learn(nan, ColourSiftKind::Rgb, sift, vp), sylva::Error);
   vp.words = 1;
   EXPECT_THROW(vp.validate(), sylva::Error);
+}
+
+// A training set of identical descriptors (e.g. only flat sky) has fewer distinct rows than k:
+// learning still gives k finite centres, all at that descriptor, and every row gets word 0.
+TEST(VisualVocabulary, IdenticalDescriptorsGiveFiniteCentres) {
+  VocabularyParams vp;
+  vp.words = 8;
+  const cv::Mat same(40, kColourSiftLength, CV_32F, cv::Scalar(3.0));
+  const VisualVocabulary v = VisualVocabulary::learn(same, ColourSiftKind::Rgb, DenseSiftParams{}, vp);
+  ASSERT_EQ(v.words(), 8);
+  EXPECT_TRUE(cv::checkRange(v.centres()));
+  EXPECT_EQ(cv::norm(v.centres(), cv::Mat(8, kColourSiftLength, CV_32F, cv::Scalar(3.0)), cv::NORM_INF), 0.0);
+  for (const int w : v.assign(same)) EXPECT_EQ(w, 0);
 }
 
 // The blocked matrix-product assignment is the nearest centre: equal to the per-pair reference,
