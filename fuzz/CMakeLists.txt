@@ -35,6 +35,7 @@ endforeach()
 list(FILTER SYLVA_FUZZ_EXTRA_SOURCES EXCLUDE REGEX "/features/geometry[^/]*\\.cpp$")
 list(APPEND SYLVA_FUZZ_EXTRA_SOURCES "${PROJECT_SOURCE_DIR}/src/vegetation/spreading_params.cpp"
      "${PROJECT_SOURCE_DIR}/src/vegetation/spreading_colour_index.cpp" "${PROJECT_SOURCE_DIR}/src/vegetation/spreading_exposure.cpp"
+     "${PROJECT_SOURCE_DIR}/src/vegetation/spreading_illumination.cpp"
      "${PROJECT_SOURCE_DIR}/src/sim/scene_builder.cpp" "${PROJECT_SOURCE_DIR}/src/sim/scene.cpp")
 add_library(sylva_fuzz_extras STATIC ${SYLVA_FUZZ_EXTRA_SOURCES})
 set_target_properties(sylva_fuzz_extras PROPERTIES UNITY_BUILD_BATCH_SIZE 16)
