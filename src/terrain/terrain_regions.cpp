@@ -32,25 +32,27 @@ cv::Mat unitColourImage(const MultispectralImage& image) {
 
 // Region sizes and boxes of a label image (count regions).
 void fillRegionGeometry(Segmentation& seg) {
-  seg.size.assign(static_cast<std::size_t>(seg.count), 0);
-  std::vector<int> x0(seg.size.size(), seg.labels.cols), y0(seg.size.size(), seg.labels.rows), x1(seg.size.size(), -1),
-      y1(seg.size.size(), -1);
+  const auto n = static_cast<std::size_t>(seg.count);
+  seg.size.assign(n, 0);
+  seg.bbox.assign(n, cv::Rect());
+  seg.mean.assign(n, cv::Vec4f(0, 0, 0, 0));
+  // Bounds as x0, y0, x1, y1 per region, grown from an empty box.
+  std::vector<cv::Vec4i> bounds(n, cv::Vec4i(seg.labels.cols, seg.labels.rows, -1, -1));
   for (int y = 0; y < seg.labels.rows; ++y) {
     const int* l = seg.labels.ptr<int>(y);
     for (int x = 0; x < seg.labels.cols; ++x) {
       if (l[x] < 0) continue;
       const auto k = static_cast<std::size_t>(l[x]);
       ++seg.size[k];
-      x0[k] = std::min(x0[k], x);
-      y0[k] = std::min(y0[k], y);
-      x1[k] = std::max(x1[k], x);
-      y1[k] = std::max(y1[k], y);
+      cv::Vec4i& b = bounds[k];
+      b[0] = std::min(b[0], x);
+      b[1] = std::min(b[1], y);
+      b[2] = std::max(b[2], x);
+      b[3] = std::max(b[3], y);
     }
   }
-  seg.bbox.assign(seg.size.size(), cv::Rect());
-  for (std::size_t k = 0; k < seg.size.size(); ++k)
-    if (seg.size[k] > 0) seg.bbox[k] = cv::Rect(x0[k], y0[k], x1[k] - x0[k] + 1, y1[k] - y0[k] + 1);
-  seg.mean.assign(seg.size.size(), cv::Vec4f(0, 0, 0, 0));
+  for (std::size_t k = 0; k < n; ++k)
+    if (seg.size[k] > 0) seg.bbox[k] = cv::Rect(bounds[k][0], bounds[k][1], bounds[k][2] - bounds[k][0] + 1, bounds[k][3] - bounds[k][1] + 1);
 }
 
 // Median gap between consecutive hits along rows (dx) and columns (dy) of the sparse DIoI.

@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "sylva/core/error.hpp"
+#include "sylva/core/stage_timings.hpp"
 #include "sylva/core/text.hpp"
 #include "sylva/spectral/threshold.hpp"
 
@@ -36,10 +37,6 @@ std::string numberText(double v) {
     if (std::strtod(buf, nullptr) == v) return buf;
   }
   return std::to_string(v);
-}
-
-double elapsedMs(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
 [[noreturn]] void badSpec(std::string_view spec, const std::string& problem) {
@@ -121,7 +118,7 @@ class ViNormMethod final : public Detector {
     }
     out.info["threshold_mndvi_branch"] = mndviT_;
     out.info["threshold_ndvi_branch"] = ndviT_;
-    out.milliseconds = elapsedMs(start);
+    out.milliseconds = millisecondsSince(start);
     return out;
   }
 
@@ -161,7 +158,7 @@ class SpreadingMethod final : public Detector {
                   {"added_ratio", r.addedRatio},
                   {"stage_ms", r.ms.toMsObject()}};
     }
-    out.milliseconds = elapsedMs(start);
+    out.milliseconds = millisecondsSince(start);
     return out;
   }
 

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sylva/core/error.hpp"
+#include "sylva/core/stage_timings.hpp"
 #include "sylva/ml/svm.hpp"
 #include "sylva/spectral/indices.hpp"
 
@@ -139,10 +140,6 @@ namespace {
 constexpr float kMultiCamNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr int kLutLevels = 32;
 constexpr int kModels = 3;  // green, yellow, orange
-
-double elapsedMs(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // 0 green, 1 yellow, 2 orange, from the hue (degrees) of a mean colour.
 int colourGroup(double r, double g, double b) {
@@ -476,7 +473,7 @@ MultiCamResult MultiCamClassifier::classify(const MultiCamView& view) const {
     out.regionLabels = r.seg.labels;
     out.regions = r.seg.count;
     pts = r.points;
-    out.timings.add("classify", elapsedMs(t0));
+    out.timings.add("classify", millisecondsSince(t0));
   } else {
     auto t0 = std::chrono::steady_clock::now();
     const PixelPlanes pl = pixelPlanes(view, p.extraction);
@@ -491,7 +488,7 @@ MultiCamResult MultiCamClassifier::classify(const MultiCamView& view) const {
       out.score = indexImage(pl, p.method);
       out.mask.setTo(255, out.score >= m.threshold);
     }
-    out.timings.add("classify", elapsedMs(t0));
+    out.timings.add("classify", millisecondsSince(t0));
     // Points for the baselines come from the intrinsics (no reference needed).
     const calibration::PmdValidity val =
         calibration::pmdValidity(view.samples.data(), view.amplitude, view.distance, p.extraction.validity, view.pmdSource);
@@ -499,7 +496,7 @@ MultiCamResult MultiCamClassifier::classify(const MultiCamView& view) const {
       pts = calibration::reconstructFromIntrinsics(view.distance, val.valid, view.intrinsics, view.mount, view.pmdSource);
   }
   if (!pts.points.empty()) attachPoints(view, pts, out);
-  out.timings.setTotalMs(elapsedMs(start));
+  out.timings.setTotalMs(millisecondsSince(start));
   return out;
 }
 
