@@ -39,7 +39,7 @@ class ForestYamlChecker {
     }
   }
 
-  void tree(const cv::FileNode& t, int index, int dims, int classCount) const {
+  void tree(const cv::FileNode& t, int index, int dims, int presentClasses) const {
     const std::string where = "trees[" + std::to_string(index) + "]";
     if (!t.isMap()) fail(where, "expected a mapping");
     const cv::FileNode nodes = t["nodes"];
@@ -56,7 +56,7 @@ class ForestYamlChecker {
         fail(at + ".depth", std::to_string(depth) + " where the tree needs " + std::to_string(pending.back()));
       pending.pop_back();
       real(node, "value");
-      integer(node, "norm_class_idx", 0, classCount - 1);
+      integer(node, "norm_class_idx", 0, presentClasses - 1);
       const cv::FileNode splits = node["splits"];
       if (splits.empty()) continue;  // a leaf
       if (!splits.isSeq() || splits.size() != 1) fail(at + ".splits", "expected one split");
@@ -95,11 +95,20 @@ void checkForestYaml(const cv::FileNode& forest, int dims, int classCount, const
     if (!varType[i].isInt() || static_cast<int>(varType[i]) != (i < dims ? 0 : 1))
       c.fail("var_type", "expected ordered variables and a categorical response");
   c.integers(c.sequence(forest, "cat_ofs", 0), "cat_ofs", 0, 0);
-  c.integers(c.sequence(forest, "class_labels", static_cast<std::size_t>(classCount)), "class_labels", 0, classCount - 1);
+  // The classes the training data held (a class absent from training is not listed), ascending;
+  // norm_class_idx indexes this list.
+  const cv::FileNode labels = c.sequence(forest, "class_labels", 0);
+  if (labels.empty() || labels.size() > static_cast<std::size_t>(classCount))
+    c.fail("class_labels", "has " + std::to_string(labels.size()) + " entries for " + std::to_string(classCount) + " classes");
+  c.integers(labels, "class_labels", 0, classCount - 1);
+  for (std::size_t i = 1; i < labels.size(); ++i)
+    if (static_cast<int>(labels[static_cast<int>(i)]) <= static_cast<int>(labels[static_cast<int>(i - 1)]))
+      c.fail("class_labels", "must be ascending");
+  const int presentClasses = static_cast<int>(labels.size());
   const int ntrees = c.integer(forest, "ntrees", 1, 1 << 20);
   const cv::FileNode trees = c.sequence(forest, "trees", static_cast<std::size_t>(ntrees));
   int index = 0;
-  for (const cv::FileNode& t : trees) c.tree(t, index++, dims, classCount);
+  for (const cv::FileNode& t : trees) c.tree(t, index++, dims, presentClasses);
 }
 
 }  // namespace sylva::ml::detail

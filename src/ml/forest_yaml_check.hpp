@@ -6,10 +6,10 @@
 // in the sidecar catches damage, not a crafted file, so the structure is checked here against
 // what sylva's own forests contain (ForestClassifier::toFiles writes them through RTrees::write):
 // format 3, a classifier over `dims` ordered variables plus the categorical response
-// (var_all = dims + 1, cat_var_count 1), one class label per class, and per tree a node list in
-// pre-order that forms a full binary tree (depth 0 first; a node with a split is followed by its
-// two children one level deeper), every split an ordered "le" split on a variable < dims, every
-// node's norm_class_idx a class index. Anything else: sylva::Error(subject, "malformed forest
+// (var_all = dims + 1, cat_var_count 1), the class labels present in training (ascending, each
+// < classCount), and per tree a node list in pre-order that forms a full binary tree (depth 0
+// first; a node with a split is followed by its two children one level deeper), every split an
+// ordered "le" split on a variable < dims, every node's norm_class_idx an index into the labels. Anything else: sylva::Error(subject, "malformed forest
 // model: <field>: <problem>").
 #pragma once
 
